@@ -1,0 +1,52 @@
+# resetlab: `make all` rebuilds every result, `make test` runs the tests.
+# Both create .venv/ (the project installed editable with its dev extras) when it is missing.
+SHELL := bash
+.SHELLFLAGS := -euo pipefail -c
+.DELETE_ON_ERROR:
+.DEFAULT_GOAL := all
+
+ROOT := $(patsubst %/,%,$(dir $(abspath $(lastword $(MAKEFILE_LIST)))))
+PYTHON ?= python3
+VENV := $(ROOT)/.venv
+PY := $(VENV)/bin/python
+BUILD := $(ROOT)/build
+STAMP := $(VENV)/.installed
+export JUPYTER_PLATFORM_DIRS := 1
+export MPLBACKEND := Agg
+export PYDEVD_DISABLE_FILE_VALIDATION := 1
+
+STEMS := $(basename $(notdir $(wildcard $(ROOT)/notebooks/*.ipynb)))
+EXECUTED := $(foreach s,$(STEMS),$(BUILD)/notebooks/$(s).ipynb)
+LIB := $(wildcard $(ROOT)/lib/resetlab/*.py) $(wildcard $(ROOT)/lib/resetlab/data/*)
+
+.PHONY: all test bench clean venv compare lint
+
+all: $(EXECUTED) compare
+
+venv: $(STAMP)
+
+$(STAMP): $(ROOT)/pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '$(ROOT)[dev]'
+	touch $@
+
+# The executed notebook is the stamp for its results and figures.
+$(BUILD)/notebooks/%.ipynb: $(ROOT)/notebooks/%.ipynb $(ROOT)/expected/%.csv $(LIB) | $(STAMP)
+	$(PY) -m resetlab.runner $* --out-dir $(BUILD) -p quick False
+
+compare: $(EXECUTED) | $(STAMP)
+	$(PY) -m resetlab.expected --build $(BUILD) $(STEMS)
+
+test: $(STAMP)
+	cd $(ROOT) && $(PY) -m pytest
+
+bench: $(STAMP)
+	cd $(ROOT) && $(PY) -m pytest benchmarks -p no:randomly --benchmark-only \
+	  --benchmark-columns=min,mean,rounds -o testpaths=benchmarks -s
+
+lint: $(STAMP)
+	$(PY) -m ruff check $(ROOT)/lib $(ROOT)/tests $(ROOT)/benchmarks
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,166 @@
+"""The paper's seven cases as data: Tables II, IV and V, in the paper's units.
+
+Values are transcribed as printed (Hz, deg, dimensionless) with unit-suffixed
+names; conversion to rad/s happens when the blocks are built
+(:func:`tracking_controller`, :func:`case_cglp`, :func:`case_shaping`,
+:func:`resetlab.loop.paper_case`). Case 1 is the linear baseline; Cases 2-5
+add a CgLp with 5, 10, 15, 20 deg phase lead (Table II); Cases 6 and 7 are
+Cases 4 and 5 with the shaping filter of Table IV.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control as ct
+
+from .lti import lowpass, notch, pi_controller, shaping_filter
+from .reset import CgLp
+from .units import hz_to_rad
+
+__all__ = [
+    "CgLpSpec",
+    "ShapingSpec",
+    "TrackingSpec",
+    "CaseSpec",
+    "CGLP_TABLE",
+    "SHAPING_TABLE",
+    "TRACKING_TABLE",
+    "CASES",
+    "NRC_GAMMA",
+    "NRC_N",
+    "F_FIRST_RESONANCE_HZ",
+    "SAMPLE_TIME",
+    "case_spec",
+    "tracking_controller",
+    "case_cglp",
+    "case_shaping",
+]
+
+#: NRC tuning of the paper (Sec. III-C and IV-A): gamma = 1, n = 8, omega_n = 710 Hz.
+NRC_GAMMA = 1.0
+NRC_N = 8.0
+F_FIRST_RESONANCE_HZ = 710.0
+#: FPGA sampling time [s] (Sec. II).
+SAMPLE_TIME = 30e-6
+#: CgLp reset factor gamma_r of every CgLp case (Sec. IV-A).
+CGLP_GAMMA = 0.0
+
+
+@dataclass(frozen=True)
+class CgLpSpec:
+    """One column of Table II."""
+
+    phi_l_deg: float
+    f_l_hz: float
+    f_r_hz: float
+    f_f_hz: float
+
+
+@dataclass(frozen=True)
+class ShapingSpec:
+    """One row of Table IV."""
+
+    phi_l_deg: float
+    f_L_hz: float
+    f_H_hz: float
+    lam: float
+    Q: float
+
+
+@dataclass(frozen=True)
+class TrackingSpec:
+    """One column of Table V (tracking controller C_t, Eq. 14-15)."""
+
+    k_p: float
+    f_i_hz: float
+    f_N1_hz: float
+    Q_11: float
+    Q_12: float
+    f_N2_hz: float
+    Q_21: float
+    Q_22: float
+    f_lpf_hz: float
+
+
+@dataclass(frozen=True)
+class CaseSpec:
+    """A case of the paper: its tracking controller, CgLp and shaping filter."""
+
+    number: int
+    phi_l_deg: float | None
+    tracking: TrackingSpec
+    cglp: CgLpSpec | None
+    shaping: ShapingSpec | None
+
+
+#: Table II: CgLp corners by phase lead [deg].
+CGLP_TABLE: dict[int, CgLpSpec] = {
+    5: CgLpSpec(5, 261.6517, 161.6139, 405.6638),
+    10: CgLpSpec(10, 219.3114, 135.4616, 486.4864),
+    15: CgLpSpec(15, 205.5480, 126.9604, 672.3213),
+    20: CgLpSpec(20, 181.2853, 111.9741, 882.7832),
+}
+
+#: Table IV: shaping filters of Cases 6 and 7.
+SHAPING_TABLE: dict[int, ShapingSpec] = {
+    6: ShapingSpec(15, 200.0, 800.0, -0.4, 1.3),
+    7: ShapingSpec(20, 200.0, 800.0, -0.9, 1.15),
+}
+
+_T1 = TrackingSpec(0.9879, 10, 1100.0, 1.0500, 1.0000, 2582.0, 40.0, 5.0, 5000.0)
+_T2 = TrackingSpec(1.0537, 10, 1100.0, 0.9680, 0.8000, 2582.0, 40.0, 5.0, 5000.0)
+_T3 = TrackingSpec(1.1028, 15, 1050.0, 1.0125, 0.7500, 2582.0, 40.0, 5.0, 5000.0)
+_T4 = TrackingSpec(1.2129, 15, 1000.0, 1.0571, 0.7000, 2582.0, 40.0, 5.0, 5000.0)
+
+#: Table V: experimental tracking controllers, Cases 1-7 (4-7 identical, as printed).
+TRACKING_TABLE: dict[int, TrackingSpec] = {1: _T1, 2: _T2, 3: _T3, 4: _T4, 5: _T4, 6: _T4, 7: _T4}
+
+_LEAD = {1: None, 2: 5, 3: 10, 4: 15, 5: 20, 6: 15, 7: 20}
+
+#: The seven cases.
+CASES: dict[int, CaseSpec] = {
+    k: CaseSpec(
+        k,
+        None if _LEAD[k] is None else float(_LEAD[k]),
+        TRACKING_TABLE[k],
+        None if _LEAD[k] is None else CGLP_TABLE[_LEAD[k]],
+        SHAPING_TABLE.get(k),
+    )
+    for k in range(1, 8)
+}
+
+
+def case_spec(k: int) -> CaseSpec:
+    """The :class:`CaseSpec` of Case ``k`` (1-7)."""
+    if isinstance(k, bool) or not isinstance(k, int) or k not in CASES:
+        raise ValueError(f"case must be an integer 1..7; got {k!r}")
+    return CASES[k]
+
+
+def tracking_controller(spec: TrackingSpec) -> ct.TransferFunction:
+    """``C_t = k_p (1 + w_i/s) N_1 N_2 w_lpf/(s + w_lpf)`` (paper Eq. 14-15)."""
+    return (
+        pi_controller(spec.k_p, hz_to_rad(spec.f_i_hz))
+        * notch(hz_to_rad(spec.f_N1_hz), spec.Q_11, spec.Q_12)
+        * notch(hz_to_rad(spec.f_N2_hz), spec.Q_21, spec.Q_22)
+        * lowpass(hz_to_rad(spec.f_lpf_hz))
+    )
+
+
+def case_cglp(k: int) -> CgLp | None:
+    """The CgLp of Case ``k`` from Table II's (omega_l, omega_f), or None for Case 1."""
+    spec = case_spec(k).cglp
+    if spec is None:
+        return None
+    return CgLp.from_corners(hz_to_rad(spec.f_l_hz), hz_to_rad(spec.f_f_hz), CGLP_GAMMA)
+
+
+def case_shaping(k: int, fit_order: int = 2) -> ct.TransferFunction | None:
+    """The shaping filter ``C_s`` of Case ``k`` (Table IV, Eq. 22), or None."""
+    spec = case_spec(k).shaping
+    if spec is None:
+        return None
+    cg = case_cglp(k)
+    return shaping_filter(cg.reset_element.base_linear, hz_to_rad(spec.f_L_hz),
+                          hz_to_rad(spec.f_H_hz), spec.lam, spec.Q, fit_order=fit_order)

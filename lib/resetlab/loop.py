@@ -1,0 +1,340 @@
+"""The dual-loop reset control system of the paper's Fig. 2 in the frequency domain.
+
+The inner loop closes the plant ``G`` with the damping controller ``C_d``
+(``u = u_t - C_d y``); the outer loop drives the reset element ``R`` with the
+error ``e = r - y`` (its trigger is ``e_s = C_s e``), followed by the linear
+tracking part ``C_t`` (for the paper's CgLp cases ``k_c C_l C_t``). The
+describing-function analysis follows the paper's Eq. (8)-(12); the
+pseudo-sensitivity of van Eijk, Kostic and HosseinNia (2025) is a second,
+more general route with a prediction of the number of resets per period.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import control as ct
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._validate import as_frequencies, harmonic_order, siso_lti
+from .hosidf import hosidf
+from .lti import frequency_response
+from .metrics import count_sign_changes, first_crossing
+from .reset import ResetElement
+from .units import db_to_mag
+
+__all__ = ["DualLoop", "LoopMargins", "PseudoSensitivity", "UnstableLoopError"]
+
+
+class UnstableLoopError(ValueError):
+    """The base-linear closed loop has poles in the closed right half-plane."""
+
+
+@dataclass(frozen=True)
+class LoopMargins:
+    """Crossover and stability margins of the first-harmonic open loop ``L_1``.
+
+    Attributes
+    ----------
+    omega_b : float
+        First 0 dB crossing of ``|L_1|`` [rad/s].
+    phase_margin : float
+        ``pi + angle L_1(j omega_b)`` [rad].
+    gain_margin : float
+        ``1/|L_1|`` at the first phase crossover above ``omega_b`` [ratio];
+        ``inf`` if there is none on the grid.
+    omega_pc : float
+        That phase-crossover frequency [rad/s] (``nan`` if none).
+    """
+
+    omega_b: float
+    phase_margin: float
+    gain_margin: float
+    omega_pc: float
+
+
+@dataclass(frozen=True)
+class PseudoSensitivity:
+    """Pseudo-sensitivity of the reset loop [vanEijk2025].
+
+    Attributes
+    ----------
+    omega : ndarray
+        Reference frequencies [rad/s].
+    harmonics : ndarray of int
+        Harmonic orders ``1, 3, 5, ...`` of the rows of ``S``.
+    S : ndarray, complex, (harmonics, omega)
+        Harmonics of the error ``e`` for a unit sinusoidal reference.
+    magnitude : ndarray
+        Peak of ``|e(t)|`` over a period, per unit reference amplitude.
+    resets_per_period : ndarray of int
+        Predicted zero crossings of the trigger ``e_s`` per period (2 where
+        the HOSIDF assumption holds).
+    sigma2 : ndarray
+        ``(sqrt(sum_n |S_n|^2) - |S_1|)/|S_1|``, relative harmonic content.
+    """
+
+    omega: NDArray[np.float64]
+    harmonics: NDArray[np.int_]
+    S: NDArray[np.complex128]
+    magnitude: NDArray[np.float64]
+    resets_per_period: NDArray[np.int_]
+    sigma2: NDArray[np.float64]
+
+
+class DualLoop:
+    """A dual-loop control system with an optional reset element (paper Fig. 2).
+
+    Parameters
+    ----------
+    plant : control.LTI or plant object
+        ``G(s)``: any python-control SISO LTI (a ``FrequencyResponseData`` of
+        measured data included) or an object answering ``plant(s)`` and
+        ``plant.realisation()``, such as :class:`resetlab.plant.ModalPlant`.
+    damping : control.LTI or None
+        Inner-loop damping controller ``C_d(s)`` (``u = u_t - C_d y``).
+    tracking : control.LTI
+        Linear part ``C_t(s)`` in series after the reset element.
+    reset : ResetElement, optional
+        Reset element including its feedthrough ``D_R``; None for a linear loop.
+    shaping : control.LTI, optional
+        Shaping filter ``C_s(s)`` in the reset-trigger path (needs ``reset``).
+    check_stability : bool
+        Raise :class:`UnstableLoopError` if the base-linear closed loop is
+        unstable (needs a realisation of the plant).
+    """
+
+    def __init__(self, plant, damping, tracking, reset=None, shaping=None,
+                 check_stability: bool = True) -> None:
+        if not (isinstance(plant, ct.LTI) or callable(plant)):
+            raise TypeError(f"plant must be a python-control LTI or a plant object; "
+                            f"got {type(plant).__name__}")
+        if isinstance(plant, ct.LTI):
+            siso_lti(plant, "plant")
+        self.plant = plant
+        self.damping = siso_lti(damping, "damping", allow_none=True)
+        self.tracking = siso_lti(tracking, "tracking")
+        if reset is not None and not isinstance(reset, ResetElement):
+            raise TypeError(f"reset must be a ResetElement or None; got {type(reset).__name__}")
+        self.reset = reset
+        self.shaping = siso_lti(shaping, "shaping", allow_none=True)
+        if shaping is not None and reset is None:
+            raise ValueError("shaping needs a reset element: got shaping with reset=None")
+        if check_stability:
+            self.check_stable()
+
+    # -- linear blocks -------------------------------------------------------------------
+    def damped_plant(self, omega: ArrayLike) -> NDArray[np.complex128]:
+        """``G/(1 + G C_d)`` at ``omega`` [rad/s]: the plant seen by the outer loop."""
+        g = frequency_response(self.plant, omega)
+        if self.damping is None:
+            return g
+        return g / (1.0 + g * frequency_response(self.damping, omega))
+
+    def reset_bl(self, omega: ArrayLike) -> NDArray[np.complex128]:
+        """Base-linear reset element ``R_bl(j omega)`` (1 for a linear loop)."""
+        w = as_frequencies(omega)
+        if self.reset is None:
+            return np.ones(w.shape, dtype=complex)
+        return frequency_response(self.reset.base_linear, w)
+
+    def reset_hosidf(self, omega: ArrayLike, n: int = 1) -> NDArray[np.complex128]:
+        """``H_n`` of the reset element with its shaping filter (1, 0, 0... if linear)."""
+        w = as_frequencies(omega)
+        n = harmonic_order(n)
+        if self.reset is None:
+            return np.full(w.shape, 1.0 if n == 1 else 0.0, dtype=complex)
+        return hosidf(self.reset, w, n=n, shaping=self.shaping)
+
+    def _linear_chain(self, omega: NDArray) -> NDArray[np.complex128]:
+        """``C_t(j omega) G/(1 + G C_d)`` (everything but the reset element)."""
+        return frequency_response(self.tracking, omega) * self.damped_plant(omega)
+
+    def base_linear_open_loop(self, omega: ArrayLike) -> NDArray[np.complex128]:
+        """``L_bl = R_bl C_t G/(1 + G C_d)``."""
+        w = as_frequencies(omega)
+        return self.reset_bl(w) * self._linear_chain(w)
+
+    # -- describing-function analysis, paper Eq. (9)-(11) ---------------------------------
+    def open_loop(self, omega: ArrayLike, n: int = 1) -> NDArray[np.complex128]:
+        """``L_n(j omega) = H_n(omega) C_t(jn omega) G/(1 + G C_d)|_{jn omega}`` (Eq. 9)."""
+        w = as_frequencies(omega)
+        n = harmonic_order(n)
+        return self.reset_hosidf(w, n) * self._linear_chain(n * w)
+
+    def _s1(self, w: NDArray) -> NDArray[np.complex128]:
+        return 1.0 / (1.0 + self.open_loop(w, 1))
+
+    def _harmonic_factor(self, w: NDArray, n: int) -> NDArray[np.complex128]:
+        """``L_n S_bl(jn omega) |S_1| exp(j n angle S_1)`` shared by Eq. (10) and (11)."""
+        s1 = self._s1(w)
+        s_bl = 1.0 / (1.0 + self.base_linear_open_loop(n * w))
+        return self.open_loop(w, n) * s_bl * np.abs(s1) * np.exp(1j * n * np.angle(s1))
+
+    def sensitivity(self, omega: ArrayLike, n: int = 1) -> NDArray[np.complex128]:
+        """``S_er,n`` from reference to error (paper Eq. 10).
+
+        ``S_er,1 = 1/(1 + L_1)``; for ``n > 1``
+        ``S_er,n = -L_n S_bl(jn omega) |S_er,1| exp(j n angle S_er,1)``.
+        """
+        w = as_frequencies(omega)
+        n = harmonic_order(n)
+        return self._s1(w) if n == 1 else -self._harmonic_factor(w, n)
+
+    def complementary(self, omega: ArrayLike, n: int = 1) -> NDArray[np.complex128]:
+        """``T_yr,n`` from reference to output (paper Eq. 11); ``T_yr,1 = L_1 S_er,1``."""
+        w = as_frequencies(omega)
+        n = harmonic_order(n)
+        if n == 1:
+            l1 = self.open_loop(w, 1)
+            return l1 / (1.0 + l1)
+        return self._harmonic_factor(w, n)
+
+    # -- characteristics -----------------------------------------------------------------
+    def margins(self, omega: ArrayLike) -> LoopMargins:
+        """Crossover ``omega_b`` and margins of ``L_1``, located on ``omega`` and refined.
+
+        ``omega`` must be increasing and bracket the 0 dB crossing.
+        """
+        w = _increasing(omega)
+        mag = lambda x: np.log(np.abs(self.open_loop(x, 1)))  # noqa: E731
+        wb = first_crossing(mag, w)
+        if wb is None:
+            raise ValueError(f"|L_1| does not cross 0 dB on omega in [{w[0]:.4g}, {w[-1]:.4g}] "
+                             "rad/s; widen the grid")
+        pm = np.pi + float(np.angle(self.open_loop(np.array([wb]), 1)[0]))
+        # phase crossover: Im L_1 = 0 with Re L_1 < 0, first one above omega_b
+        im = lambda x: np.imag(self.open_loop(x, 1)) / np.abs(self.open_loop(x, 1))  # noqa: E731
+        grid = w[w > wb]
+        wpc = np.nan
+        gm = np.inf
+        while grid.size > 1:
+            x = first_crossing(im, grid)
+            if x is None:
+                break
+            lx = self.open_loop(np.array([x]), 1)[0]
+            if lx.real < 0:
+                wpc, gm = x, 1.0 / abs(lx)
+                break
+            grid = grid[grid > x]
+        return LoopMargins(float(wb), float(pm), float(gm), float(wpc))
+
+    def bandwidth(self, omega: ArrayLike, band_db: float = 3.0) -> float:
+        """Closed-loop bandwidth ``omega_c``: where ``|T_yr,1|`` first leaves +-``band_db`` dB.
+
+        Scanning up ``omega`` (increasing, starting where ``|T_yr,1|`` is inside
+        the band), the first frequency where ``|T_yr,1|`` drops below
+        ``-band_db`` or rises above ``+band_db`` [rad/s].
+        """
+        w = _increasing(omega)
+        t = lambda x: np.abs(self.complementary(x, 1))  # noqa: E731
+        inside = np.abs(np.log(t(w[:1]))) < np.log(db_to_mag(band_db))
+        if not inside[0]:
+            raise ValueError(f"|T_yr,1| is outside +-{band_db} dB at omega[0]={w[0]!r}; "
+                             "start the grid lower")
+        lo = first_crossing(lambda x: np.log(t(x)), w, level=-np.log(db_to_mag(band_db)))
+        hi = first_crossing(lambda x: np.log(t(x)), w, level=np.log(db_to_mag(band_db)))
+        found = [x for x in (lo, hi) if x is not None]
+        if not found:
+            raise ValueError("|T_yr,1| stays within the band on the whole grid; widen it")
+        return float(min(found))
+
+    # -- pseudo-sensitivity [vanEijk2025] -------------------------------------------------
+    def pseudo_sensitivity(self, omega: ArrayLike, n_harmonics: int = 9,
+                           samples_per_period: int = 1024) -> PseudoSensitivity:
+        """Pseudo-sensitivity, predicted resets per period and sigma_2 [vanEijk2025].
+
+        Lur'e form with ``C_pre = 1``, ``C_par = D_R`` and ``C_pos = C_t``:
+        ``G_wz = 1/(1 + P C_t D_R)``, ``G_uz = -P C_t G_wz``, ``G_wy = G_wz``,
+        ``G_uy = G_uz``, with ``H_n`` of the reset part (``D_R = 0``);
+        ``S1_wy = G_wy/(1 - G_uy H_1)``, ``S1_wz = G_wz + G_uz H_1 S1_wy``,
+        ``Psi_n = H_n S1_wy e^{j(n-1) angle S1_wy}/(1 - G_uy(n w) R_bl0(n w))``,
+        ``Sn_wz = G_uz(n w) Psi_n``. The trigger ``q(t) = sum_n C_s(jnw) Sn_wy``
+        is rebuilt over one period and its zero crossings counted.
+        """
+        w = as_frequencies(omega).reshape(-1)
+        n_harmonics = harmonic_order(n_harmonics, "n_harmonics")
+        orders = np.arange(1, n_harmonics + 1, 2)
+        d_r = 0.0 if self.reset is None else self.reset.D_R
+        part = None if self.reset is None else self.reset.without_feedthrough()
+
+        def blocks(x):
+            p_ct = self._linear_chain(x)
+            g_wz = 1.0 / (1.0 + p_ct * d_r)
+            return g_wz, -p_ct * g_wz  # G_wz (= G_wy), G_uz (= G_uy)
+
+        g_wz, g_uz = blocks(w)
+        h1 = (np.zeros_like(w, dtype=complex) if part is None
+              else hosidf(part, w, 1, self.shaping))
+        if part is None:  # linear loop: R = 1 is all feedthrough
+            g_wz, g_uz = 1.0 / (1.0 + self._linear_chain(w)), 0.0 * g_wz
+        s1_wy = g_wz / (1.0 - g_uz * h1)
+        rows = [g_wz + g_uz * h1 * s1_wy]
+        for n in orders[1:]:
+            if part is None:
+                rows.append(np.zeros_like(w, dtype=complex))
+                continue
+            gn_wz, gn_uz = blocks(n * w)
+            r0 = frequency_response(part.base_linear, n * w)
+            psi = (hosidf(part, w, int(n), self.shaping) * s1_wy
+                   * np.exp(1j * (n - 1) * np.angle(s1_wy)) / (1.0 - gn_uz * r0))
+            rows.append(gn_uz * psi)
+        S = np.vstack(rows)
+        sigma2 = (np.sqrt(np.sum(np.abs(S) ** 2, axis=0)) - np.abs(S[0])) / np.abs(S[0])
+        phase = 2 * np.pi * np.arange(samples_per_period) / samples_per_period
+        basis = np.sin(orders[:, None, None] * phase[None, None, :]
+                       + np.angle(S)[:, :, None])  # (harm, omega, t)
+        e_t = np.sum(np.abs(S)[:, :, None] * basis, axis=0)
+        c_s = (np.ones((orders.size, w.size)) if self.shaping is None
+               else np.vstack([frequency_response(self.shaping, n * w) for n in orders]))
+        q = c_s * S
+        q_t = np.sum(np.abs(q)[:, :, None] * np.sin(orders[:, None, None] * phase[None, None, :]
+                                                      + np.angle(q)[:, :, None]), axis=0)
+        n_r = np.array([count_sign_changes(row, periodic=True) for row in q_t])
+        return PseudoSensitivity(w, orders, S, np.max(np.abs(e_t), axis=1), n_r, sigma2)
+
+    # -- stability ------------------------------------------------------------------------
+    def base_linear_closed_loop(self) -> ct.StateSpace:
+        """State-space ``T_bl`` from ``r`` to ``y`` with ``R_bl`` in place of the reset element.
+
+        The plant's realisation is used (a delay by its Pade approximation).
+        """
+        realise = getattr(self.plant, "realisation", None)
+        if isinstance(self.plant, ct.FrequencyResponseData) or (
+                not isinstance(self.plant, ct.LTI) and realise is None):
+            raise TypeError("the stability check needs a plant model with a realisation; "
+                            "pass check_stability=False for measured frequency-response data")
+        g = ct.ss(self.plant) if isinstance(self.plant, ct.LTI) else realise()
+        inner = g if self.damping is None else ct.feedback(g, ct.ss(self.damping))
+        r_bl = 1 if self.reset is None else self.reset.base_linear
+        return ct.feedback(ct.ss(r_bl * ct.ss(self.tracking) * inner), 1)
+
+    def closed_loop_poles(self) -> NDArray[np.complex128]:
+        """Poles of :meth:`base_linear_closed_loop`."""
+        return np.linalg.eigvals(self.base_linear_closed_loop().A)
+
+    def check_stable(self, tol: float = 1e-9) -> None:
+        """Raise :class:`UnstableLoopError` if a base-linear closed-loop pole has Re >= -tol.
+
+        A plant given as frequency-response data cannot be checked: a warning says so.
+        """
+        if isinstance(self.plant, ct.FrequencyResponseData):
+            warnings.warn("plant is frequency-response data: closed-loop stability is not "
+                          "checked", stacklevel=3)
+            return
+        poles = self.closed_loop_poles()
+        scale = np.maximum(np.abs(poles), 1.0)
+        bad = poles[poles.real >= -tol * scale]
+        if bad.size:
+            raise UnstableLoopError(
+                f"the base-linear closed loop is unstable: {bad.size} pole(s) with Re >= 0, "
+                f"e.g. {bad[np.argmax(bad.real)]:.6g} rad/s")
+
+
+def _increasing(omega: ArrayLike) -> NDArray[np.float64]:
+    w = as_frequencies(omega).reshape(-1)
+    if w.size < 2 or np.any(np.diff(w) <= 0):
+        raise ValueError("omega must be a strictly increasing grid of at least 2 frequencies")
+    return w

@@ -1,0 +1,321 @@
+"""Linear blocks of the paper's controllers as python-control objects.
+
+All corner frequencies are angular [rad/s]. The blocks are the paper's
+PI controller, notch filter (Eq. 15), low-pass filter, lead-lag filter
+(Eq. 20), non-minimum-phase resonant controller NRC (Eq. 13), the fractional
+lead-lag filter of the shaping filter (Eq. 24) with its rational
+approximation, and the shaping filter itself (Eq. 22).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control as ct
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import least_squares
+
+from ._validate import as_frequencies, finite_scalar, positive_scalar, siso_lti
+
+__all__ = [
+    "pi_controller",
+    "notch",
+    "lowpass",
+    "lead_lag",
+    "nrc",
+    "nrc_gain",
+    "FractionalLeadLag",
+    "RationalFit",
+    "fractional_lead_lag",
+    "fit_rational",
+    "shaping_filter",
+    "frequency_response",
+]
+
+
+def frequency_response(sys: object, omega: ArrayLike) -> NDArray[np.complex128]:
+    """Complex response ``sys(j omega)`` of a SISO system on any grid [rad/s].
+
+    ``sys`` is a python-control LTI or any object with ``__call__(s)`` (such
+    as :class:`resetlab.plant.ModalPlant` or :class:`FractionalLeadLag`).
+    """
+    w = as_frequencies(omega)
+    if isinstance(sys, ct.FrequencyResponseData):
+        from .plant import frd_response  # measured data: interpolation with range check
+
+        return frd_response(sys, w)
+    if isinstance(sys, ct.LTI):
+        return np.asarray(sys(1j * w), dtype=complex).reshape(w.shape)
+    if callable(sys):
+        return np.asarray(sys(1j * w), dtype=complex).reshape(w.shape)
+    raise TypeError(f"sys must be a python-control LTI or callable; got {type(sys).__name__}")
+
+
+def pi_controller(k_p: float, omega_i: float) -> ct.TransferFunction:
+    """PI controller ``k_p (1 + omega_i/s)`` (paper Eq. 14).
+
+    Parameters
+    ----------
+    k_p : float
+        Proportional gain [-], finite.
+    omega_i : float
+        Integrator corner [rad/s], > 0.
+    """
+    k_p = finite_scalar(k_p, "k_p")
+    omega_i = positive_scalar(omega_i, "omega_i")
+    return ct.tf([k_p, k_p * omega_i], [1.0, 0.0])
+
+
+def notch(omega_n: float, q_num: float, q_den: float) -> ct.TransferFunction:
+    """Notch filter of the paper's Eq. (15).
+
+    ``((s/w)^2 + s/(q_num w) + 1) / ((s/w)^2 + s/(q_den w) + 1)`` with
+    ``w = omega_n``. A notch when ``q_num > q_den``; a peak otherwise.
+
+    Parameters
+    ----------
+    omega_n : float
+        Centre frequency [rad/s], > 0.
+    q_num, q_den : float
+        Quality factors of numerator and denominator, > 0.
+    """
+    w = positive_scalar(omega_n, "omega_n")
+    q1 = positive_scalar(q_num, "q_num", unit="-")
+    q2 = positive_scalar(q_den, "q_den", unit="-")
+    return ct.tf([1.0 / w**2, 1.0 / (q1 * w), 1.0], [1.0 / w**2, 1.0 / (q2 * w), 1.0])
+
+
+def lowpass(omega_lpf: float) -> ct.TransferFunction:
+    """First-order low-pass ``omega_lpf/(s + omega_lpf)`` (paper Eq. 14)."""
+    w = positive_scalar(omega_lpf, "omega_lpf")
+    return ct.tf([w], [1.0, w])
+
+
+def lead_lag(omega_l: float, omega_f: float) -> ct.TransferFunction:
+    """Lead-lag ``(1 + s/omega_l)/(1 + s/omega_f)`` (paper Eq. 20)."""
+    wl = positive_scalar(omega_l, "omega_l")
+    wf = positive_scalar(omega_f, "omega_f")
+    return ct.tf([1.0 / wl, 1.0], [1.0 / wf, 1.0])
+
+
+def nrc(k: float, omega_a: float) -> ct.TransferFunction:
+    """Non-minimum-phase resonant controller ``k (s - omega_a)/(s + omega_a)`` (Eq. 13).
+
+    Parameters
+    ----------
+    k : float
+        Gain [plant input per plant output], finite.
+    omega_a : float
+        Corner frequency [rad/s], > 0.
+
+    Notes
+    -----
+    The paper tunes ``k = gamma/|G(0)|`` and ``omega_a = n omega_n``
+    (:func:`nrc_gain`). Its DC gain is ``-k``, so with ``gamma = 1`` the inner
+    loop ``1 + G(0) C_d(0)`` vanishes: the damped plant ``G/(1 + G C_d)`` has a
+    pole at ``s = 0``.
+    """
+    k = finite_scalar(k, "k")
+    w = positive_scalar(omega_a, "omega_a")
+    return ct.tf([k, -k * w], [1.0, w])
+
+
+def nrc_gain(dc_gain: float, gamma: float = 1.0) -> float:
+    """NRC gain ``k = gamma/|G(0)|`` of the paper (after Eq. 13)."""
+    g0 = finite_scalar(dc_gain, "dc_gain")
+    if g0 == 0:
+        raise ValueError("dc_gain must be non-zero; got 0.0")
+    gamma = positive_scalar(gamma, "gamma", unit="-")
+    return gamma / abs(g0)
+
+
+@dataclass(frozen=True)
+class FractionalLeadLag:
+    """Fractional lead-lag ``((1 + s/omega_L)/(1 + s/omega_H))**lam`` (paper Eq. 24).
+
+    Not rational, so not an LTI object: it is evaluated exactly (principal
+    branch) by calling it on ``s``, and approximated by :meth:`fit`.
+    """
+
+    omega_L: float
+    omega_H: float
+    lam: float
+
+    def __post_init__(self) -> None:
+        wl = positive_scalar(self.omega_L, "omega_L")
+        wh = positive_scalar(self.omega_H, "omega_H")
+        if wh <= wl:
+            raise ValueError(f"omega_H must be > omega_L; got omega_H={wh!r}, omega_L={wl!r}")
+        finite_scalar(self.lam, "lam")
+
+    def __call__(self, s: ArrayLike) -> NDArray[np.complex128]:
+        s = np.asarray(s, dtype=complex)
+        return ((1 + s / self.omega_L) / (1 + s / self.omega_H)) ** self.lam
+
+    def default_band(self) -> tuple[float, float]:
+        """Fit band [rad/s]: a decade below omega_L to a decade above omega_H."""
+        return (self.omega_L / 10.0, self.omega_H * 10.0)
+
+    def fit(self, order: int = 2, band: tuple[float, float] | None = None,
+            n_points: int = 400) -> "RationalFit":
+        """Rational approximation of this filter over ``band`` (see :func:`fit_rational`)."""
+        band = self.default_band() if band is None else band
+        omega = np.geomspace(*_check_band(band), n_points)
+        return fit_rational(omega, self(1j * omega), order=order)
+
+
+def fractional_lead_lag(omega_L: float, omega_H: float, lam: float) -> FractionalLeadLag:
+    """The fractional lead-lag filter ``C_L(s)`` of paper Eq. (24)."""
+    return FractionalLeadLag(float(omega_L), float(omega_H), float(lam))
+
+
+@dataclass(frozen=True)
+class RationalFit:
+    """Result of :func:`fit_rational`.
+
+    Attributes
+    ----------
+    sys : control.TransferFunction
+        The fitted transfer function (stable denominator).
+    omega : ndarray
+        Fit grid [rad/s].
+    max_rel_error, rms_rel_error : float
+        Maximum and RMS of ``|fit - data|/|data|`` over the grid.
+    max_phase_error : float
+        Maximum phase error over the grid [rad].
+    """
+
+    sys: ct.TransferFunction
+    omega: NDArray[np.float64]
+    max_rel_error: float
+    rms_rel_error: float
+    max_phase_error: float
+
+
+def _check_band(band: tuple[float, float]) -> tuple[float, float]:
+    lo, hi = (positive_scalar(b, "band") for b in band)
+    if hi <= lo:
+        raise ValueError(f"band must be (low, high) with high > low [rad/s]; got {band!r}")
+    return lo, hi
+
+
+def _denominator(theta: NDArray, order: int) -> NDArray:
+    """Monic stable denominator from log-parameterised first/second-order factors."""
+    den = np.array([1.0])
+    for i in range(order // 2):
+        a1, a0 = np.exp(theta[2 * i : 2 * i + 2])
+        den = np.polymul(den, [1.0, a1, a0])
+    if order % 2:
+        den = np.polymul(den, [1.0, np.exp(theta[-1])])
+    return den
+
+
+def fit_rational(omega: ArrayLike, response: ArrayLike, order: int = 2) -> RationalFit:
+    """Fit ``b(s)/a(s)`` (both of degree ``order``) to a complex frequency response.
+
+    A nonlinear least-squares fit of the relative complex error over the grid,
+    like MATLAB's ``invfreqs`` but with the denominator parameterised as a
+    product of first- and second-order factors with positive coefficients, so
+    the fit is stable by construction. For a fixed denominator the numerator
+    is linear in the error and is solved for exactly at every step (variable
+    projection); the denominator starts from a linear (Levy) fit.
+
+    Parameters
+    ----------
+    omega : array_like
+        Frequencies [rad/s], all > 0.
+    response : array_like
+        Complex response at ``omega``, non-zero.
+    order : int
+        Numerator and denominator degree, 1..8.
+    """
+    w = as_frequencies(omega)
+    h = np.asarray(response, dtype=complex).reshape(w.shape)
+    if not np.all(np.isfinite(h)) or np.any(h == 0):
+        raise ValueError("response must be finite and non-zero at every frequency")
+    if isinstance(order, bool) or not isinstance(order, int | np.integer) or not 1 <= order <= 8:
+        raise ValueError(f"order must be an integer in 1..8; got {order!r}")
+    scale = np.sqrt(w.min() * w.max())  # fit in s/scale for conditioning
+    s = 1j * w / scale
+    vander = np.vander(s, order + 1)  # columns s^order ... s^0
+
+    def numerator(den: NDArray) -> NDArray:
+        a = np.polyval(den, s)
+        m = vander / (a * h)[:, None]
+        lhs = np.vstack([m.real, m.imag])
+        rhs = np.concatenate([np.ones(w.size), np.zeros(w.size)])
+        return np.linalg.lstsq(lhs, rhs, rcond=None)[0]
+
+    def residual(theta: NDArray) -> NDArray:
+        den = _denominator(theta, order)
+        e = np.polyval(numerator(den), s) / (np.polyval(den, s) * h) - 1.0
+        return np.concatenate([e.real, e.imag])
+
+    theta0 = _levy_start(s, h, order)
+    sol = least_squares(residual, theta0, method="lm", xtol=1e-14, ftol=1e-14, max_nfev=20000)
+    den = _denominator(sol.x, order)
+    num = numerator(den)
+    # back to the unscaled variable: p(s/scale)
+    powers = scale ** -np.arange(order, -1, -1.0)
+    sys = ct.tf(num * powers, den * powers)
+    fit = np.asarray(sys(1j * w)).reshape(w.shape)
+    rel = np.abs(fit / h - 1.0)
+    phase = np.abs(np.angle(fit / h))
+    return RationalFit(sys, w, float(rel.max()), float(np.sqrt(np.mean(rel**2))), float(phase.max()))
+
+
+def _levy_start(s: NDArray, h: NDArray, order: int) -> NDArray:
+    """Starting denominator factors from a linear least-squares (Levy) fit."""
+    # h a(s) = b(s), a monic: unknowns a_1..a_n, b_0..b_n
+    cols = [-(h * s ** (order - k)) for k in range(1, order + 1)] + [
+        s ** (order - k) for k in range(order + 1)
+    ]
+    m = np.stack(cols, axis=1)
+    rhs = h * s**order
+    x = np.linalg.lstsq(np.vstack([m.real, m.imag]), np.concatenate([rhs.real, rhs.imag]),
+                        rcond=None)[0]
+    roots = np.roots(np.concatenate([[1.0], x[:order]]))
+    roots = -np.abs(roots.real) + 1j * roots.imag  # reflect into the left half plane
+    roots = np.where(np.abs(roots) < 1e-3, -1e-3, roots)
+    theta = []
+    cplx = sorted(roots, key=lambda r: -abs(r.imag))
+    while len(cplx) >= 2:
+        r1, r2 = cplx.pop(0), cplx.pop(0)
+        quad = np.real(np.poly([r1, r2]))
+        theta += [np.log(max(quad[1], 1e-6)), np.log(max(quad[2], 1e-6))]
+    if cplx:
+        theta.append(np.log(max(-cplx[0].real, 1e-6)))
+    return np.array(theta, dtype=float)
+
+
+def shaping_filter(reset_bl: ct.LTI, omega_L: float, omega_H: float, lam: float, Q: float,
+                   fit_order: int = 2, band: tuple[float, float] | None = None
+                   ) -> ct.TransferFunction:
+    """Shaping filter ``C_s = R_bl/(N_s1 N_s2 C_L)`` of the paper's Eq. (22)-(24).
+
+    Parameters
+    ----------
+    reset_bl : control.LTI
+        Base-linear transfer function ``R_bl(s)`` of the reset element (PFORE).
+    omega_L, omega_H : float
+        Bounds of the phase-lead interval [rad/s], ``omega_H > omega_L``.
+    lam : float
+        Fractional exponent lambda of ``C_L`` (Eq. 24).
+    Q : float
+        Quality factor of the notches ``N_s1`` (at omega_L) and ``N_s2`` (at omega_H).
+    fit_order : int
+        Order of the rational approximation of ``C_L`` (the paper: 2).
+    band : (float, float), optional
+        Fit band [rad/s]; default a decade beyond each of omega_L and omega_H.
+
+    Returns
+    -------
+    control.TransferFunction
+        ``C_s(s)``; as the paper, with ``C_L`` replaced by its rational fit.
+    """
+    siso_lti(reset_bl, "reset_bl")
+    c_l = fractional_lead_lag(omega_L, omega_H, lam).fit(order=fit_order, band=band).sys
+    n_s1 = notch(omega_L, 1.0, Q)  # Eq. (23): numerator Q = 1, denominator Q
+    n_s2 = notch(omega_H, Q, 1.0)
+    return ct.minreal(ct.tf(reset_bl) / (n_s1 * n_s2 * c_l), verbose=False)

@@ -1,0 +1,178 @@
+"""The P-621.1CD stage model: a collocated modal model with a lag and a delay.
+
+``G(s) = K e^{-s tau} (w_a/(s + w_a)) sum_i r_i w_i^2/(s^2 + 2 zeta_i w_i s + w_i^2)``
+with positive residues ``r_i`` (collocated: poles and zeros interlace) and
+``sum r_i = 1`` so that ``G(0) = K``. The paper gives no model, only the
+stage's characteristics; this project calibrates the parameters against the
+paper's Table VI (:func:`calibrate_plant`) and stores them in
+``data/plant_p621.json`` with their provenance (:func:`load_plant`).
+Measured frequency-response data can stand in for the model:
+:func:`frd_response` evaluates a ``control.FrequencyResponseData`` on any grid
+inside its measured range.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import control as ct
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._validate import as_frequencies, finite_scalar, positive_scalar
+
+__all__ = ["Mode", "ModalPlant", "load_plant", "save_plant", "frd_response", "PLANT_FILE"]
+
+PLANT_FILE = Path(__file__).resolve().parent / "data" / "plant_p621.json"
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One structural mode: natural frequency [rad/s], damping ratio, residue (> 0)."""
+
+    omega: float
+    zeta: float
+    residue: float
+
+    def __post_init__(self) -> None:
+        positive_scalar(self.omega, "mode omega")
+        z = finite_scalar(self.zeta, "mode zeta")
+        if not 0 < z < 1:
+            raise ValueError(f"mode zeta must be in (0, 1); got {z!r}")
+        positive_scalar(self.residue, "mode residue (collocated: > 0)", unit="-")
+
+
+@dataclass(frozen=True)
+class ModalPlant:
+    """Modal plant with first-order lag and pure delay (see module docstring).
+
+    Parameters
+    ----------
+    gain : float
+        DC gain ``K = G(0)`` (> 0) [plant output per volt].
+    delay : float
+        Pure delay ``tau`` [s], >= 0.
+    omega_lag : float
+        Corner of the first-order lag ``w_a`` [rad/s], > 0.
+    modes : tuple of Mode
+        The modes; residues are normalised to sum to 1.
+    provenance : dict
+        Free-form description of where the parameters come from.
+    """
+
+    gain: float
+    delay: float
+    omega_lag: float
+    modes: tuple[Mode, ...]
+    provenance: dict = field(default_factory=dict, compare=False)
+
+    def __post_init__(self) -> None:
+        positive_scalar(self.gain, "gain", unit="-")
+        d = finite_scalar(self.delay, "delay")
+        if d < 0:
+            raise ValueError(f"delay must be >= 0 [s]; got {d!r}")
+        positive_scalar(self.omega_lag, "omega_lag")
+        if not self.modes or not all(isinstance(m, Mode) for m in self.modes):
+            raise ValueError("modes must be a non-empty tuple of Mode")
+        total = sum(m.residue for m in self.modes)
+        object.__setattr__(self, "modes", tuple(
+            Mode(m.omega, m.zeta, m.residue / total) for m in sorted(self.modes,
+                                                                       key=lambda m: m.omega)))
+
+    # -- frequency response ------------------------------------------------------------
+    def __call__(self, s: ArrayLike) -> NDArray[np.complex128]:
+        """Exact ``G(s)`` (delay included) at complex ``s``."""
+        s = np.asarray(s, dtype=complex)
+        modal = sum(m.residue * m.omega**2 / (s**2 + 2 * m.zeta * m.omega * s + m.omega**2)
+                    for m in self.modes)
+        return self.gain * np.exp(-s * self.delay) * self.omega_lag / (s + self.omega_lag) * modal
+
+    def frequency_response(self, omega: ArrayLike) -> NDArray[np.complex128]:
+        """``G(j omega)`` [rad/s]."""
+        w = as_frequencies(omega)
+        return self(1j * w)
+
+    @property
+    def dc_gain(self) -> float:
+        return float(self.gain)
+
+    # -- realisations --------------------------------------------------------------------
+    def undelayed(self) -> ct.StateSpace:
+        """State space of ``G`` without its delay (lag in series with the modal sum)."""
+        modal = ct.ss(sum((ct.tf([m.residue * m.omega**2],
+                                 [1.0, 2 * m.zeta * m.omega, m.omega**2]) for m in self.modes),
+                          ct.tf([0.0], [1.0])))
+        lag = ct.ss(ct.tf([self.omega_lag], [1.0, self.omega_lag]))
+        return ct.ss(self.gain * modal * lag)
+
+    def realisation(self, pade_order: int = 12) -> ct.StateSpace:
+        """State space with the delay replaced by its Pade approximation of ``pade_order``."""
+        g = self.undelayed()
+        if self.delay == 0:
+            return g
+        num, den = ct.pade(self.delay, pade_order)
+        return ct.ss(ct.ss(ct.tf(num, den)) * g)
+
+    def zeros(self) -> NDArray[np.complex128]:
+        """Zeros of the modal sum (anti-resonances) [rad/s]; they interlace with the poles."""
+        num = sum((ct.tf([m.residue * m.omega**2], [1.0, 2 * m.zeta * m.omega, m.omega**2])
+                   for m in self.modes), ct.tf([0.0], [1.0]))
+        return np.asarray(ct.zeros(num))
+
+    def with_parameters(self, **changes) -> "ModalPlant":
+        """A copy with some fields replaced (``modes`` as a tuple of Mode)."""
+        data = {f: getattr(self, f) for f in ("gain", "delay", "omega_lag", "modes")}
+        data.update(changes)
+        return ModalPlant(**data, provenance=dict(self.provenance))
+
+    # -- persistence ---------------------------------------------------------------------
+    def to_dict(self) -> dict:
+        return {"gain": self.gain, "delay": self.delay, "omega_lag": self.omega_lag,
+                "modes": [asdict(m) for m in self.modes], "provenance": self.provenance}
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "ModalPlant":
+        try:
+            return cls(float(data["gain"]), float(data["delay"]), float(data["omega_lag"]),
+                       tuple(Mode(**m) for m in data["modes"]), dict(data.get("provenance", {})))
+        except (KeyError, TypeError) as exc:
+            raise ValueError(f"malformed plant data: {exc}") from exc
+
+
+def load_plant(path: Path | str | None = None) -> ModalPlant:
+    """The calibrated P-621.1CD model stored in the package (or the file ``path``)."""
+    path = Path(path) if path is not None else PLANT_FILE
+    if not path.is_file():
+        raise FileNotFoundError(f"no plant data at {path}: run the plant notebook's calibration")
+    return ModalPlant.from_dict(json.loads(path.read_text()))
+
+
+def save_plant(plant: ModalPlant, path: Path | str | None = None) -> Path:
+    """Write ``plant`` as JSON (default: the package's data file)."""
+    path = Path(path) if path is not None else PLANT_FILE
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(plant.to_dict(), indent=2) + "\n")
+    return path
+
+
+def frd_response(data: ct.FrequencyResponseData, omega: ArrayLike) -> NDArray[np.complex128]:
+    """Response of measured data at ``omega`` [rad/s], interpolated inside its range.
+
+    Magnitude is interpolated in log-log and the unwrapped phase linearly in
+    log-frequency. Frequencies outside the measured range raise: a harmonic
+    ``n omega`` above the last measured frequency cannot be evaluated.
+    """
+    w = as_frequencies(omega)
+    grid = np.asarray(data.omega, dtype=float)
+    resp = np.asarray(data.fresp).reshape(-1)
+    if w.min() < grid.min() * (1 - 1e-12) or w.max() > grid.max() * (1 + 1e-12):
+        raise ValueError(
+            f"omega in [{w.min():.6g}, {w.max():.6g}] rad/s is outside the measured range "
+            f"[{grid.min():.6g}, {grid.max():.6g}] rad/s of the frequency-response data "
+            "(for harmonic n the data must cover n*omega)")
+    lw = np.log(grid)
+    mag = np.exp(np.interp(np.log(w), lw, np.log(np.abs(resp))))
+    ph = np.interp(np.log(w), lw, np.unwrap(np.angle(resp)))
+    return mag * np.exp(1j * ph)
