@@ -4,9 +4,9 @@ import control as ct
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
-from reference import periodic_reset_response
 
 import resetlab as rl
+from reference import periodic_reset_response
 from resetlab.units import rad_to_deg
 
 

@@ -6,9 +6,17 @@ analyses dual-loop (damping + tracking) reset control systems, and simulates
 them as a sampled controller runs them.
 """
 
-from . import cases, expected, lti, units
-from .cases import case_cglp, case_shaping, case_spec, tracking_controller
+from . import cases, expected, lti, metrics, plant, units
+from .cases import (
+    case_cglp,
+    case_loop_blocks,
+    case_shaping,
+    case_spec,
+    paper_case,
+    tracking_controller,
+)
 from .hosidf import hosidf, trigger_phase
+from .loop import DualLoop, LoopMargins, PseudoSensitivity, UnstableLoopError
 from .lti import (
     FractionalLeadLag,
     RationalFit,
@@ -23,6 +31,7 @@ from .lti import (
     pi_controller,
     shaping_filter,
 )
+from .plant import ModalPlant, Mode, load_plant
 from .reset import CgLp, ResetElement, cglp_omega_r, clegg, design_cglp, gfore, pfore
 
 __version__ = "0.1.0"
@@ -32,7 +41,18 @@ __all__ = [
     "expected",
     "lti",
     "units",
+    "metrics",
+    "plant",
+    "DualLoop",
+    "LoopMargins",
+    "PseudoSensitivity",
+    "UnstableLoopError",
+    "ModalPlant",
+    "Mode",
+    "load_plant",
     "case_cglp",
+    "case_loop_blocks",
+    "paper_case",
     "case_shaping",
     "case_spec",
     "tracking_controller",

@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import control as ct
+import numpy as np
 
 from .lti import lowpass, notch, pi_controller, shaping_filter
 from .reset import CgLp
@@ -35,6 +36,8 @@ __all__ = [
     "tracking_controller",
     "case_cglp",
     "case_shaping",
+    "case_loop_blocks",
+    "paper_case",
 ]
 
 #: NRC tuning of the paper (Sec. III-C and IV-A): gamma = 1, n = 8, omega_n = 710 Hz.
@@ -164,3 +167,45 @@ def case_shaping(k: int, fit_order: int = 2) -> ct.TransferFunction | None:
     cg = case_cglp(k)
     return shaping_filter(cg.reset_element.base_linear, hz_to_rad(spec.f_L_hz),
                           hz_to_rad(spec.f_H_hz), spec.lam, spec.Q, fit_order=fit_order)
+
+
+def case_loop_blocks(k: int, plant) -> dict:
+    """The blocks of Case ``k`` around ``plant``: damping, tracking, reset, shaping.
+
+    Damping: the NRC with ``k = gamma/|G(0)|``, ``omega_a = n omega_n``
+    (gamma = 1, n = 8, omega_n = 710 Hz). Tracking: ``C_t`` of Table V, with
+    the CgLp's ``k_c C_l`` in series for Cases 2-7.
+    """
+    from .lti import frequency_response, nrc, nrc_gain
+
+    spec = case_spec(k)
+    g0 = float(np.real(frequency_response(plant, np.array([1e-9]))[0])) \
+        if not hasattr(plant, "dc_gain") else float(plant.dc_gain)
+    damping = nrc(nrc_gain(g0, NRC_GAMMA), NRC_N * hz_to_rad(F_FIRST_RESONANCE_HZ))
+    c_t = tracking_controller(spec.tracking)
+    cg = case_cglp(k)
+    return {
+        "damping": damping,
+        "tracking": c_t if cg is None else cg.linear_part * c_t,
+        "reset": None if cg is None else cg.reset_element,
+        "shaping": case_shaping(k),
+    }
+
+
+def paper_case(k: int, plant=None, check_stability: bool = True):
+    """The :class:`~resetlab.loop.DualLoop` of the paper's Case ``k`` (1-7).
+
+    Parameters
+    ----------
+    k : int
+        Case number 1..7.
+    plant : optional
+        The plant; default the calibrated P-621.1CD model
+        (:func:`resetlab.plant.load_plant`).
+    """
+    from .loop import DualLoop
+    from .plant import load_plant
+
+    case_spec(k)
+    plant = load_plant() if plant is None else plant
+    return DualLoop(plant, **case_loop_blocks(k, plant), check_stability=check_stability)

@@ -262,7 +262,8 @@ def fit_rational(omega: ArrayLike, response: ArrayLike, order: int = 2) -> Ratio
     fit = np.asarray(sys(1j * w)).reshape(w.shape)
     rel = np.abs(fit / h - 1.0)
     phase = np.abs(np.angle(fit / h))
-    return RationalFit(sys, w, float(rel.max()), float(np.sqrt(np.mean(rel**2))), float(phase.max()))
+    return RationalFit(sys, w, float(rel.max()), float(np.sqrt(np.mean(rel**2))),
+                       float(phase.max()))
 
 
 def _levy_start(s: NDArray, h: NDArray, order: int) -> NDArray:
