@@ -40,10 +40,11 @@ def test_scalar_gamma_broadcasts():
 
 
 def test_table_ii_omega_r(table_ii_case):
-    # Eq. (21) with gamma = 0 gives Table II's omega_r to the printed 4 decimals (atol 5e-5 Hz)
+    # Eq. (21) with gamma = 0 gives Table II's omega_r within 1e-4 Hz: half a unit of the printed
+    # last digit (5e-5) plus the printed omega_l's rounding carried through Eq. 21 (0.618 x 5e-5)
     k, cg = table_ii_case
     phi = {2: 5, 3: 10, 4: 15, 5: 20}[k]
-    assert_allclose(rad_to_hz(cg.omega_r), CGLP_TABLE[phi].f_r_hz, atol=5e-5)
+    assert_allclose(rad_to_hz(cg.omega_r), CGLP_TABLE[phi].f_r_hz, rtol=0, atol=1e-4)
 
 
 def test_cglp_unity_gain_at_dc_and_high_frequency(table_ii_case):

@@ -33,6 +33,7 @@ __all__ = [
     "load_expected",
     "write_results",
     "read_results",
+    "output_dir",
     "result",
     "claim",
     "compare",
@@ -92,6 +93,13 @@ class ResultRow:
     @property
     def key(self) -> tuple[str, int, str]:
         return (self.artefact, self.case, self.quantity)
+
+
+def output_dir(out_dir: Path | str | None = None) -> Path:
+    """The build directory a notebook writes to: ``out_dir``, or ``build/`` when empty."""
+    path = Path(out_dir) if out_dir else BUILD_DIR
+    path.mkdir(parents=True, exist_ok=True)
+    return path
 
 
 def result(artefact: str, case: int, quantity: str, value: float, unit: str,

@@ -19,8 +19,8 @@ from numpy.typing import ArrayLike  # noqa: E402
 
 from .units import mag_to_db, rad_to_deg  # noqa: E402
 
-__all__ = ["COLORS", "case_style", "lead_style", "bode_axes", "plot_bode", "save_figure",
-           "shade_band"]
+__all__ = ["COLORS", "case_style", "lead_style", "bode_axes", "magnitude_axes", "plot_bode",
+           "save_figure", "shade_band"]
 
 COLORS = {
     "blue": (0.0, 0.4470, 0.7410),
@@ -62,6 +62,20 @@ def bode_axes(title: str | None = None, figsize=(6.4, 5.2)):
         ax_m.set_title(title)
     fig.align_ylabels((ax_m, ax_p))
     return fig, (ax_m, ax_p)
+
+
+def magnitude_axes(title: str | None = None, ylabel: str = "Magnitude [dB]",
+                   figsize=(6.4, 3.4), xlog: bool = True):
+    """A single axes with a Hz axis (log by default)."""
+    fig, ax = plt.subplots(figsize=figsize)
+    ax.set_xlabel("Frequency [Hz]")
+    ax.set_ylabel(ylabel)
+    if xlog:
+        ax.set_xscale("log")
+    ax.grid(True, which="both", alpha=0.3)
+    if title:
+        ax.set_title(title)
+    return fig, ax
 
 
 def plot_bode(axes, f_hz: ArrayLike, response: ArrayLike, unwrap: bool = True,

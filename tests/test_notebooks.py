@@ -1,0 +1,61 @@
+"""Notebook rules, parameter checks, and every notebook executed with quick=True."""
+
+import json
+
+import nbformat
+import pytest
+
+from resetlab import expected as ex
+from resetlab.runner import NOTEBOOK_DIR, check_parameters, declared_parameters, run_notebook
+
+NOTEBOOKS = sorted(NOTEBOOK_DIR.glob("*.ipynb"))
+STEMS = [p.stem for p in NOTEBOOKS]
+
+
+def test_there_are_notebooks():
+    assert {"cglp_hosidf", "shaping_filter"} <= set(STEMS)
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=STEMS)
+def test_notebook_rules(path):
+    raw = json.loads(path.read_text())
+    nb = nbformat.reads(path.read_text(), as_version=4)
+    nbformat.validate(nb)
+    assert raw["metadata"]["kernelspec"]["name"] == "python3"
+    code = [c for c in nb.cells if c.cell_type == "code"]
+    assert all(not c.get("outputs") and c.get("execution_count") is None for c in code)
+    tagged = [c for c in nb.cells if "parameters" in c.metadata.get("tags", [])]
+    assert len(tagged) == 1 and tagged[0].cell_type == "code"
+    params = declared_parameters(path.stem)  # literals only, or this raises
+    assert {"quick", "out_dir"} <= set(params)
+    assert nb.cells[0].cell_type == "markdown" and nb.cells[0].source.startswith("# ")
+    assert (ex.EXPECTED_DIR / f"{path.stem}.csv").is_file()
+
+
+def test_unknown_parameter_is_refused():
+    with pytest.raises(ValueError, match="defines no parameter"):
+        check_parameters("cglp_hosidf", {"qiuck": True})
+    with pytest.raises(TypeError, match="must be bool"):
+        check_parameters("cglp_hosidf", {"quick": "yes"})
+    with pytest.raises(ValueError, match="stem must name a notebook"):
+        check_parameters("no_such_notebook", {})
+
+
+@pytest.mark.notebook
+@pytest.mark.parametrize("stem", STEMS)
+def test_notebook_runs_quick_and_reproduces(stem, tmp_path):
+    run_notebook(stem, {"quick": True}, tmp_path)
+    assert (tmp_path / "notebooks" / f"{stem}.ipynb").is_file()
+    assert list((tmp_path / "figures").glob(f"{stem}_*.png"))
+    # the notebook's last cell already raised on a mismatch; check the written results too
+    assert ex.compare_stem(stem, tmp_path).ok
+
+
+@pytest.mark.notebook
+def test_custom_parameters_run(tmp_path):
+    """The README's example: a 12 deg CgLp with gamma = 0.2, through the runner."""
+    run_notebook("cglp_hosidf", {"quick": True, "phi_l_deg": [12.0], "f_l_hz": [220.0],
+                                 "f_c_hz": [300.0], "gamma": 0.2}, tmp_path)
+    rows = {r.quantity: r.value for r in ex.read_results(tmp_path / "results" / "cglp_hosidf.csv")
+            if r.artefact == "design"}
+    assert rows["phi_l"] == 12.0 and rows["omega_f"] > 220.0
