@@ -166,7 +166,7 @@ def frd_response(data: ct.FrequencyResponseData, omega: ArrayLike) -> NDArray[np
     """
     w = as_frequencies(omega)
     grid = np.asarray(data.omega, dtype=float)
-    resp = np.asarray(data.fresp).reshape(-1)
+    resp = np.asarray(data.frdata if hasattr(data, "frdata") else data.fresp).reshape(-1)
     if w.min() < grid.min() * (1 - 1e-12) or w.max() > grid.max() * (1 + 1e-12):
         raise ValueError(
             f"omega in [{w.min():.6g}, {w.max():.6g}] rad/s is outside the measured range "
