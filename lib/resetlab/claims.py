@@ -30,6 +30,13 @@ __all__ = [
     "shaping_reduces_third_harmonic",
     "shaping_preserves_crossover_phase",
     "shaping_lags_below",
+    "crossover_grows_with_lead",
+    "increase_about",
+    "margins_held",
+    "sensitivity_excess_in_band",
+    "sensitivity_back_near",
+    "sensitivity_lower_most_band",
+    "sensitivity_peak_below",
 ]
 
 
@@ -141,3 +148,111 @@ def shaping_lags_below(shaping: ct.LTI, omega: NDArray, case: int) -> ResultRow:
     return claim("shaping_lag_below_200hz", bool(ph.max() < 0), f"C_s phase over "
                  f"{rad_to_hz(omega[0]):.0f}-{rad_to_hz(omega[-1]):.0f} Hz: {ph.max():.2f} to "
                  f"{ph.min():.2f} deg", case=case)
+
+
+# -- loop claims (Sec. IV-A, IV-B, V-A) ----------------------------------------------------
+
+def crossover_grows_with_lead(omega_b: Mapping[int, float], label: str) -> ResultRow:
+    """Claim: omega_b grows with the phase lead over Cases 1-5 (strictly increasing)."""
+    ks = [k for k in (1, 2, 3, 4, 5) if k in omega_b]
+    vals = [omega_b[k] for k in ks]
+    ok = bool(len(ks) == 5 and np.all(np.diff(vals) > 0))
+    return claim(f"omega_b_grows_with_lead_{label}", ok, ", ".join(
+        f"case {k}: {rad_to_hz(v):.1f} Hz" for k, v in zip(ks, vals, strict=True)))
+
+
+def increase_about(values: Mapping[int, float], quantity: str, stated_hz: float, case: int,
+                   label: str, rtol: float = 0.25) -> ResultRow:
+    """Claim: ``values[case] - values[1]`` is about ``stated_hz`` (within ``rtol``, 25 %).
+
+    "About" is read as agreeing to within a quarter of the stated figure: the
+    paper rounds its headline numbers, and each side of the difference carries
+    the model tolerance of a single cell (3 %, i.e. 8-25 Hz at these frequencies).
+    """
+    inc = rad_to_hz(values[case] - values[1])
+    ok = bool(abs(inc - stated_hz) <= rtol * stated_hz)
+    return claim(f"{quantity}_increase_about_{stated_hz:g}hz_{label}", ok,
+                 f"case {case} - case 1: {inc:+.1f} Hz (paper: about {stated_hz:g} Hz; "
+                 f"allowed {stated_hz * (1 - rtol):.1f}-{stated_hz * (1 + rtol):.1f} Hz)",
+                 case=case)
+
+
+def margins_held(margins: Mapping[int, object], label: str, pm_deg: float = 60.0,
+                 gm_db: float = 6.0, pm_atol_deg: float = 0.0, gm_atol_db: float = 0.0
+                 ) -> ResultRow:
+    """Claim: every case keeps PM >= 60 deg and GM >= 6 dB (less a stated allowance).
+
+    ``margins`` maps case -> :class:`resetlab.loop.LoopMargins`. The allowances
+    exist for the experimental table: the paper's own printed margins are
+    rounded to 0.1 and measured, so a model of them carries the model tolerance.
+    """
+    parts, ok = [], True
+    for k in sorted(margins):
+        m = margins[k]
+        pm, gm = rad_to_deg(m.phase_margin), mag_to_db(m.gain_margin)
+        ok &= bool(pm >= pm_deg - pm_atol_deg and gm >= gm_db - gm_atol_db)
+        parts.append(f"case {k}: PM {pm:.1f} deg, GM {gm:.1f} dB")
+    need = f" (required PM >= {pm_deg - pm_atol_deg:g} deg, GM >= {gm_db - gm_atol_db:g} dB)"
+    return claim(f"margins_held_{label}", ok, "; ".join(parts) + need)
+
+
+def sensitivity_excess_in_band(s_mag: Mapping[int, NDArray], f_hz: NDArray, cases: tuple,
+                               band_hz: tuple[float, float], label: str) -> ResultRow:
+    """Claim (Sec. IV-B): |S_er| of ``cases`` exceeds Case 1's somewhere in ``band_hz``.
+
+    ``s_mag`` maps case -> |S_er| on the Hz grid ``f_hz``.
+    """
+    band = (f_hz >= band_hz[0]) & (f_hz <= band_hz[1])
+    parts, ok = [], True
+    for k in cases:
+        excess = mag_to_db(s_mag[k][band]) - mag_to_db(s_mag[1][band])
+        ok &= bool(excess.max() > 0)
+        parts.append(f"case {k}: max {excess.max():+.2f} dB above case 1 at "
+                     f"{f_hz[band][np.argmax(excess)]:.0f} Hz")
+    return claim(f"sensitivity_above_case1_{band_hz[0]:g}_{band_hz[1]:g}hz_{label}", ok,
+                 "; ".join(parts))
+
+
+def sensitivity_back_near(s_mag: Mapping[int, NDArray], f_hz: NDArray, pairs: Mapping[int, int],
+                          band_hz: tuple[float, float], label: str, atol_db: float = 1.0
+                          ) -> ResultRow:
+    """Claim (Sec. IV-C): the shaped cases bring |S_er| back near Case 1 in ``band_hz``.
+
+    ``pairs`` maps a shaped case to its unshaped twin (6 -> 4, 7 -> 5). Holds
+    when each shaped case's largest excess over Case 1 in the band is at most
+    ``atol_db`` (1 dB) and below its twin's.
+    """
+    band = (f_hz >= band_hz[0]) & (f_hz <= band_hz[1])
+    parts, ok = [], True
+    for k, twin in pairs.items():
+        ex_k = (mag_to_db(s_mag[k][band]) - mag_to_db(s_mag[1][band])).max()
+        ex_t = (mag_to_db(s_mag[twin][band]) - mag_to_db(s_mag[1][band])).max()
+        ok &= bool(ex_k <= atol_db and ex_k < ex_t)
+        parts.append(f"case {k}: max {ex_k:+.2f} dB over case 1 (case {twin}: {ex_t:+.2f} dB)")
+    return claim(f"shaping_brings_sensitivity_back_{label}", ok,
+                 "; ".join(parts) + f" (allowed {atol_db:g} dB)")
+
+
+def sensitivity_lower_most_band(s_mag: Mapping[int, NDArray], f_hz: NDArray, cases: tuple,
+                                band_hz: tuple[float, float], label: str) -> ResultRow:
+    """Claim (Sec. IV-B): the reset cases have lower |S_er| than Case 1 over most of the band.
+
+    "Most" is more than half of the band on a logarithmic frequency grid.
+    """
+    band = (f_hz >= band_hz[0]) & (f_hz <= band_hz[1])
+    parts, ok = [], True
+    for k in cases:
+        frac = float(np.mean(s_mag[k][band] < s_mag[1][band]))
+        ok &= frac > 0.5
+        parts.append(f"case {k}: {100 * frac:.0f} %")
+    return claim(f"sensitivity_below_case1_most_of_{band_hz[0]:g}_{band_hz[1]:g}hz_{label}", ok,
+                 "share of the band below case 1: " + "; ".join(parts))
+
+
+def sensitivity_peak_below(s_mag: Mapping[int, NDArray], label: str, peak_db: float = 6.0
+                           ) -> ResultRow:
+    """Claim (Sec. IV-B): every case satisfies the 6 dB sensitivity-peak constraint."""
+    peaks = {k: float(mag_to_db(np.max(v))) for k, v in s_mag.items()}
+    return claim(f"sensitivity_peak_below_{peak_db:g}db_{label}",
+                 all(p <= peak_db for p in peaks.values()),
+                 "; ".join(f"case {k}: {p:.2f} dB" for k, p in sorted(peaks.items())))
