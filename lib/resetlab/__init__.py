@@ -33,6 +33,19 @@ from .lti import (
 )
 from .plant import ModalPlant, Mode, load_plant
 from .reset import CgLp, ResetElement, cglp_omega_r, clegg, design_cglp, gfore, pfore
+from .simulate import (
+    DiscreteLoop,
+    SimulationDivergedError,
+    SimulationResult,
+    discretise,
+    harmonic,
+    resets_per_period,
+    simulate,
+    simulate_many,
+    simulate_reset_element,
+    sine_reference,
+    triangle_reference,
+)
 
 __version__ = "0.1.0"
 
@@ -77,4 +90,15 @@ __all__ = [
     "design_cglp",
     "gfore",
     "pfore",
+    "DiscreteLoop",
+    "SimulationDivergedError",
+    "SimulationResult",
+    "discretise",
+    "harmonic",
+    "resets_per_period",
+    "simulate",
+    "simulate_many",
+    "simulate_reset_element",
+    "sine_reference",
+    "triangle_reference",
 ]
