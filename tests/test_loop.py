@@ -49,8 +49,8 @@ def test_margins_against_stability_margins(blocks):
     gms, pms, _, wpcs, wgcs, _ = ct.stability_margins(L_ct, returnall=True)
     assert_allclose(m.omega_b, np.min(wgcs), rtol=1e-7)  # both refine a root: rounding
     assert_allclose(np.rad2deg(m.phase_margin), pms[np.argmin(wgcs)], atol=1e-6)
-    above = wpcs > m.omega_b
-    i = np.argmin(np.where(above, wpcs, np.inf))
+    above = (wpcs > m.omega_b) & (wpcs < W[-1])
+    i = np.argmin(np.where(above, gms, np.inf))  # the smallest margin above the crossover
     assert_allclose(m.omega_pc, wpcs[i], rtol=1e-7)
     assert_allclose(m.gain_margin, gms[i], rtol=1e-6)
 

@@ -7,6 +7,7 @@ them as a sampled controller runs them.
 """
 
 from . import cases, expected, lti, metrics, plant, units
+from .calibration import calibrate_plant
 from .cases import (
     case_cglp,
     case_loop_blocks,
@@ -96,6 +97,7 @@ __all__ = [
     "discretise",
     "harmonic",
     "resets_per_period",
+    "calibrate_plant",
     "simulate",
     "simulate_many",
     "simulate_reset_element",

@@ -37,6 +37,7 @@ __all__ = [
     "case_cglp",
     "case_shaping",
     "case_loop_blocks",
+    "tracking_rows",
     "paper_case",
 ]
 
@@ -167,6 +168,18 @@ def case_shaping(k: int, fit_order: int = 2) -> ct.TransferFunction | None:
     cg = case_cglp(k)
     return shaping_filter(cg.reset_element.base_linear, hz_to_rad(spec.f_L_hz),
                           hz_to_rad(spec.f_H_hz), spec.lam, spec.Q, fit_order=fit_order)
+
+
+_TABLE_V_FIELDS = (("k_p", "k_p", "1"), ("f_i_hz", "omega_i", "Hz"), ("f_N1_hz", "omega_N1", "Hz"),
+                   ("Q_11", "Q_11", "1"), ("Q_12", "Q_12", "1"), ("f_N2_hz", "omega_N2", "Hz"),
+                   ("Q_21", "Q_21", "1"), ("Q_22", "Q_22", "1"), ("f_lpf_hz", "omega_lpf", "Hz"))
+
+
+def tracking_rows(artefact: str, case: int, spec: TrackingSpec) -> list:
+    """Result rows of one tracking controller in Table V's quantities and units."""
+    from .expected import result
+
+    return [result(artefact, case, q, getattr(spec, f), u) for f, q, u in _TABLE_V_FIELDS]
 
 
 def case_loop_blocks(k: int, plant) -> dict:

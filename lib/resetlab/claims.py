@@ -37,6 +37,10 @@ __all__ = [
     "sensitivity_back_near",
     "sensitivity_lower_most_band",
     "sensitivity_peak_below",
+    "plant_collocated",
+    "plant_phase_lag_below_resonance",
+    "plant_higher_modes_above",
+    "share_within",
 ]
 
 
@@ -182,14 +186,17 @@ def margins_held(margins: Mapping[int, object], label: str, pm_deg: float = 60.0
                  ) -> ResultRow:
     """Claim: every case keeps PM >= 60 deg and GM >= 6 dB (less a stated allowance).
 
-    ``margins`` maps case -> :class:`resetlab.loop.LoopMargins`. The allowances
-    exist for the experimental table: the paper's own printed margins are
-    rounded to 0.1 and measured, so a model of them carries the model tolerance.
+    ``margins`` maps case -> :class:`resetlab.loop.LoopMargins`. Margins are
+    rounded to the paper's printed resolution (0.1 deg, 0.1 dB) before the
+    comparison, as the paper's own statement is about its printed values. The
+    allowances exist for the experimental table: a model of measured margins
+    carries the model tolerance.
     """
     parts, ok = [], True
     for k in sorted(margins):
         m = margins[k]
-        pm, gm = rad_to_deg(m.phase_margin), mag_to_db(m.gain_margin)
+        pm = round(float(rad_to_deg(m.phase_margin)), 1)
+        gm = round(float(mag_to_db(m.gain_margin)), 1)
         ok &= bool(pm >= pm_deg - pm_atol_deg and gm >= gm_db - gm_atol_db)
         parts.append(f"case {k}: PM {pm:.1f} deg, GM {gm:.1f} dB")
     need = f" (required PM >= {pm_deg - pm_atol_deg:g} deg, GM >= {gm_db - gm_atol_db:g} dB)"
@@ -256,3 +263,42 @@ def sensitivity_peak_below(s_mag: Mapping[int, NDArray], label: str, peak_db: fl
     return claim(f"sensitivity_peak_below_{peak_db:g}db_{label}",
                  all(p <= peak_db for p in peaks.values()),
                  "; ".join(f"case {k}: {p:.2f} dB" for k, p in sorted(peaks.items())))
+
+
+# -- plant claims (Sec. II) ------------------------------------------------------------------
+
+def plant_collocated(plant) -> ResultRow:
+    """Claim (Sec. II): pole-zero interlacing confirms the system is collocated."""
+    poles = rad_to_hz(np.array([m.omega for m in plant.modes]))
+    zeros = rad_to_hz(np.sort(np.unique(np.round(np.abs(plant.zeros()), 6))))
+    return claim("plant_collocated_interlacing", plant.interlaced(),
+                 "modes " + ", ".join(f"{x:.1f}" for x in poles) + " Hz; anti-resonances "
+                 + ", ".join(f"{x:.1f}" for x in zeros) + " Hz")
+
+
+def plant_phase_lag_below_resonance(plant, omega_n: float, min_lag_deg: float = 20.0
+                                    ) -> ResultRow:
+    """Claim (Sec. II): significant phase delay even below the first resonance.
+
+    Read as: at half the first resonance, ``G`` lags by more than ``min_lag_deg``
+    (20 deg, several times the few degrees a lightly damped mode alone gives there).
+    """
+    lag = -rad_to_deg(np.angle(plant(1j * np.array([omega_n / 2]))[0]))
+    return claim("plant_phase_lag_below_first_resonance", bool(lag > min_lag_deg),
+                 f"phase of G at {rad_to_hz(omega_n / 2):.0f} Hz: {-lag:.1f} deg "
+                 f"(required lag > {min_lag_deg:g} deg)")
+
+
+def plant_higher_modes_above(plant, omega_min: float) -> ResultRow:
+    """Claim (Sec. II): higher modes occur at and above 2000 Hz (``omega_min``)."""
+    higher = [m.omega for m in plant.modes[2:]]
+    return claim("plant_higher_modes_at_or_above_2000hz",
+                 bool(higher) and min(higher) >= omega_min,
+                 "higher modes at " + ", ".join(f"{rad_to_hz(w):.1f}" for w in higher) + " Hz")
+
+
+def share_within(cells, share: float, claim_id: str) -> ResultRow:
+    """Claim: at least ``share`` of the cells (objects with ``.within``) are within tolerance."""
+    n = sum(c.within for c in cells)
+    return claim(claim_id, n >= share * len(cells),
+                 f"{n} of {len(cells)} cells within tolerance (required {100 * share:.0f} %)")

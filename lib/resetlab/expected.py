@@ -36,6 +36,7 @@ __all__ = [
     "output_dir",
     "result",
     "claim",
+    "margin_rows",
     "compare",
     "compare_stem",
     "main",
@@ -111,6 +112,23 @@ def result(artefact: str, case: int, quantity: str, value: float, unit: str,
     if unit not in UNITS:
         raise ValueError(f"unit must be one of {sorted(UNITS)}; got {unit!r}")
     return ResultRow(artefact, int(case), quantity, value, unit, note)
+
+
+def margin_rows(artefact: str, case: int, omega_b: float, phase_margin: float,
+                gain_margin: float, omega_c: float | None = None, note: str = ""
+                ) -> list[ResultRow]:
+    """Rows ``omega_b`` [Hz], ``pm`` [deg], ``gm`` [dB] (and ``omega_c`` [Hz]) of one case.
+
+    Inputs in the library's units: rad/s, rad and a gain ratio.
+    """
+    from .units import mag_to_db, rad_to_deg, rad_to_hz
+
+    rows = [result(artefact, case, "omega_b", rad_to_hz(omega_b), "Hz", note),
+            result(artefact, case, "pm", rad_to_deg(phase_margin), "deg", note),
+            result(artefact, case, "gm", mag_to_db(gain_margin), "dB", note)]
+    if omega_c is not None:
+        rows.append(result(artefact, case, "omega_c", rad_to_hz(omega_c), "Hz", note))
+    return rows
 
 
 def claim(claim_id: str, holds: bool, detail: str, case: int = 0) -> ResultRow:

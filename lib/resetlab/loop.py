@@ -43,8 +43,8 @@ class LoopMargins:
     phase_margin : float
         ``pi + angle L_1(j omega_b)`` [rad].
     gain_margin : float
-        ``1/|L_1|`` at the first phase crossover above ``omega_b`` [ratio];
-        ``inf`` if there is none on the grid.
+        Smallest ``1/|L_1|`` over the phase crossovers (``angle L_1 = -pi``)
+        above ``omega_b`` on the grid [ratio]; ``inf`` if there is none.
     omega_pc : float
         That phase-crossover frequency [rad/s] (``nan`` if none).
     """
@@ -205,19 +205,17 @@ class DualLoop:
             raise ValueError(f"|L_1| does not cross 0 dB on omega in [{w[0]:.4g}, {w[-1]:.4g}] "
                              "rad/s; widen the grid")
         pm = np.pi + float(np.angle(self.open_loop(np.array([wb]), 1)[0]))
-        # phase crossover: Im L_1 = 0 with Re L_1 < 0, first one above omega_b
+        # phase crossovers: Im L_1 = 0 with Re L_1 < 0 above omega_b; the smallest margin counts
         im = lambda x: np.imag(self.open_loop(x, 1)) / np.abs(self.open_loop(x, 1))  # noqa: E731
         grid = w[w > wb]
-        wpc = np.nan
-        gm = np.inf
+        wpc, gm = np.nan, np.inf
         while grid.size > 1:
             x = first_crossing(im, grid)
             if x is None:
                 break
             lx = self.open_loop(np.array([x]), 1)[0]
-            if lx.real < 0:
+            if lx.real < 0 and 1.0 / abs(lx) < gm:
                 wpc, gm = x, 1.0 / abs(lx)
-                break
             grid = grid[grid > x]
         return LoopMargins(float(wb), float(pm), float(gm), float(wpc))
 

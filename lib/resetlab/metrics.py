@@ -8,7 +8,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import brentq
 
-__all__ = ["rms", "sign_changes", "count_sign_changes", "first_crossing", "fourier_coefficient"]
+__all__ = ["rms", "sign_changes", "count_sign_changes", "first_crossing", "fourier_coefficient",
+           "characteristics_on_grid"]
 
 
 def rms(x: ArrayLike) -> float:
@@ -72,3 +73,51 @@ def fourier_coefficient(x: ArrayLike, t: ArrayLike, omega: float, n: int = 1) ->
     a = 2.0 * np.mean(x * np.sin(n * omega * t))
     b = 2.0 * np.mean(x * np.cos(n * omega * t))
     return complex(a, b)
+
+
+def _interp_root(x: NDArray, y: NDArray, i: int) -> float:
+    """Root of ``y`` between samples ``i`` and ``i + 1``, linear in ``log x``."""
+    lx = np.log(x[i:i + 2])
+    return float(np.exp(lx[0] - y[i] * (lx[1] - lx[0]) / (y[i + 1] - y[i])))
+
+
+def characteristics_on_grid(omega: ArrayLike, L: ArrayLike, band_db: float = 3.0
+                            ) -> tuple[float, float, float, float]:
+    """``(omega_b, PM, GM, omega_c)`` of an open loop sampled on an increasing grid.
+
+    The sampled counterpart of :meth:`resetlab.loop.DualLoop.margins` and
+    ``bandwidth``, for responses known only on a grid (measured data, or a fit's
+    inner loop): every crossing is located by linear interpolation in
+    log-frequency of ``log|L|``, the phase, ``Im L/|L|`` and ``|20 log10 |T|| - 3``.
+
+    Returns
+    -------
+    omega_b : float
+        First 0 dB crossing of ``|L|`` [rad/s] (nan if none).
+    phase_margin : float
+        ``pi + angle L(omega_b)`` [rad].
+    gain_margin : float
+        Smallest ``1/|L|`` over the phase crossovers above ``omega_b`` [ratio] (inf if none).
+    omega_c : float
+        First frequency where ``|L/(1 + L)|`` leaves +-``band_db`` dB [rad/s] (nan if none).
+    """
+    w = np.asarray(omega, dtype=float)
+    L = np.asarray(L, dtype=complex)
+    logmag = np.log(np.abs(L))
+    down = np.flatnonzero((logmag[:-1] >= 0) & (logmag[1:] < 0))
+    if down.size == 0:
+        return (np.nan,) * 4
+    i = int(down[0])
+    wb = _interp_root(w, logmag, i)
+    t = (np.log(wb) - np.log(w[i])) / (np.log(w[i + 1]) - np.log(w[i]))
+    pm = np.pi + float(np.angle(np.exp(1j * (np.angle(L[i]) + t * np.angle(L[i + 1] / L[i])))))
+    s = L.imag / np.abs(L)
+    pc = np.flatnonzero((w[:-1] > wb) & (np.sign(s[:-1]) != np.sign(s[1:])) & (L.real[:-1] < 0))
+    gm = np.inf
+    for j in pc:
+        tj = (np.log(_interp_root(w, s, int(j))) - np.log(w[j])) / (np.log(w[j + 1]) - np.log(w[j]))
+        gm = min(gm, float(np.exp(-(logmag[j] + tj * (logmag[j + 1] - logmag[j])))))
+    t_dev = np.abs(20.0 * np.log10(np.abs(L / (1.0 + L)))) - band_db
+    out = np.flatnonzero(t_dev > 0)
+    wc = _interp_root(w, t_dev, int(out[0]) - 1) if out.size and out[0] > 0 else np.nan
+    return wb, pm, gm, wc

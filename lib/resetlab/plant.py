@@ -121,6 +121,20 @@ class ModalPlant:
                    for m in self.modes), ct.tf([0.0], [1.0]))
         return np.asarray(ct.zeros(num))
 
+    def interlaced(self) -> bool:
+        """True when poles and zeros of the modal sum alternate (collocation, r_i > 0)."""
+        poles = np.array([m.omega for m in self.modes])
+        zeros = np.sort(np.unique(np.round(np.abs(self.zeros()), 6)))
+        if zeros.size != poles.size - 1:
+            return False
+        return bool(np.all(poles[:-1] < zeros) and np.all(zeros < poles[1:]))
+
+    def peak_frequency(self, omega_lo: float, omega_hi: float, n: int = 4000) -> float:
+        """Frequency of the largest ``|G|`` in ``[omega_lo, omega_hi]`` [rad/s]."""
+        w = np.geomspace(positive_scalar(omega_lo, "omega_lo"),
+                         positive_scalar(omega_hi, "omega_hi"), n)
+        return float(w[np.argmax(np.abs(self(1j * w)))])
+
     def with_parameters(self, **changes) -> "ModalPlant":
         """A copy with some fields replaced (``modes`` as a tuple of Mode)."""
         data = {f: getattr(self, f) for f in ("gain", "delay", "omega_lag", "modes")}
