@@ -142,6 +142,9 @@ class Calibration:
         All 28 cells, recomputed with :class:`resetlab.loop.DualLoop`.
     seconds : float
         Wall time.
+    converged : bool
+        Whether the best start met least_squares' tolerances (False: it stopped at
+        ``max_nfev``; the fit can still be good, as the cells show).
     """
 
     plant: ModalPlant
@@ -149,6 +152,7 @@ class Calibration:
     starts: tuple
     cells: tuple
     seconds: float
+    converged: bool
 
     @property
     def n_within(self) -> int:
@@ -286,8 +290,7 @@ def calibrate_plant(start: ModalPlant | None = None, n_starts: int = 6, max_nfev
     Warns
     -----
     RuntimeWarning
-        If the best fit leaves more than a fifth of the fitted cells outside tolerance
-        or stops without converging.
+        If the best fit leaves more than a fifth of the fitted cells outside tolerance.
     """
     t0 = time.perf_counter()
     ev = _Evaluator(start or default_start())
@@ -309,10 +312,10 @@ def calibrate_plant(start: ModalPlant | None = None, n_starts: int = 6, max_nfev
     seconds = time.perf_counter() - t0
     fitted = [c for c in cells if c.in_fit]
     misses = sum(not c.within for c in fitted)
-    if status <= 0 or misses > len(fitted) / 5:
-        warnings.warn(f"plant calibration did not converge well: status {status}, "
-                      f"{misses} of {len(fitted)} fitted cells outside tolerance", RuntimeWarning,
-                      stacklevel=2)
+    if misses > len(fitted) / 5:
+        warnings.warn(f"plant calibration did not converge: {misses} of {len(fitted)} fitted "
+                      f"cells outside tolerance (least_squares status {status}; raise max_nfev "
+                      "or n_starts)", RuntimeWarning, stacklevel=2)
     provenance = {
         "fitted_to": "paper Table VI (omega_b, PM, GM, omega_c of Cases 1-7) with the Table V, "
                      "II and IV controllers, by resetlab.calibration.calibrate_plant",
@@ -325,7 +328,8 @@ def calibrate_plant(start: ModalPlant | None = None, n_starts: int = 6, max_nfev
                       for c in cells},
     }
     plant = _plant(x, provenance)
-    return Calibration(plant, cost, tuple((c, _plant(xx)) for c, xx, _ in fits), cells, seconds)
+    return Calibration(plant, cost, tuple((c, _plant(xx)) for c, xx, _ in fits), cells, seconds,
+                       status > 0)
 
 
 def case5_contradiction(omega: NDArray | None = None) -> dict:

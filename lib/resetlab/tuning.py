@@ -135,7 +135,10 @@ def tune_case(k: int, plant, omega: NDArray, pm_min_deg: float = 60.0, gm_min_db
     c = max_admissible_gain(omega, unit_loop(best), pm_min, gm_min)
     if c <= 0:
         raise ValueError(f"case {k}: no gain meets PM >= {pm_min_deg} deg and GM >= {gm_min_db} dB")
-    tuned = replace(best, k_p=float(c))
+    # the grid's interpolation can overstate GM near a sharp mode: GM scales as 1/k_p exactly,
+    # so correct k_p with the refined margin
+    gm_refined = _loop(k, plant, replace(best, k_p=float(c))).margins(omega).gain_margin
+    tuned = replace(best, k_p=float(c * min(1.0, gm_refined / gm_min)))
     loop = _loop(k, plant, tuned)
     loop.check_stable()
     return TuningResult(k, tuned, loop, loop.margins(omega))

@@ -1,0 +1,76 @@
+"""Calibration of the plant against Table VI."""
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import resetlab as rl
+from resetlab import calibration as cal
+from resetlab import expected as ex
+
+
+@pytest.fixture(scope="module")
+def stored():
+    return rl.load_plant()
+
+
+def test_stored_plant_meets_the_issue(stored):
+    cells = cal.model_cells(stored)
+    targets = cal.table_vi_targets()
+    within = [abs(cells[k] - v) <= tol for k, (v, tol, _) in targets.items()]
+    assert len(within) == 28 and sum(within) >= 0.8 * 28  # issue 3: at least 80 % of the cells
+    # every miss is an excluded cell (first-harmonic contradiction), none is a fitted cell
+    misses = {k for k, ok in zip(targets, within, strict=True) if not ok}
+    assert misses <= set(cal.EXCLUDED_CELLS)
+    assert cal.inner_loop_min_damping(stored) >= cal.MIN_INNER_DAMPING - 1e-4
+
+
+def test_excluded_cells_are_the_known_deviations():
+    known = {(e.quantity, e.case) for s in ("open_loop", "closed_loop") for e in ex.load_expected(s)
+             if e.artefact == "Table VI" and e.known_deviation}
+    assert known == set(cal.EXCLUDED_CELLS)
+
+
+def test_case5_contradiction_is_plant_independent():
+    # the 20 deg CgLp's |H_1| never exceeds the 15 deg one's near the crossover, with or without
+    # shaping, while its phase lead is several degrees larger: no plant can give omega_b(5) > (4)
+    c = cal.case5_contradiction()
+    for pair in c.values():
+        assert pair["max_gain_difference_db"] < 0
+        assert pair["min_phase_difference_deg"] > 3.0
+
+
+def test_grid_evaluation_matches_refined_analysis(stored):
+    ev = cal._Evaluator(stored)
+    fast = ev.cells(stored)
+    exact = cal.model_cells(stored)
+    tol = {k: t for k, (_, t, _) in cal.table_vi_targets().items()}
+    # interpolation on a 0.26 % grid: far inside the tolerances (seen below 1e-3 of them)
+    for k in exact:
+        assert abs(fast[k] - exact[k]) < 1e-2 * tol[k], k
+
+
+@pytest.mark.slow
+def test_calibration_reproduces_stored_parameters(stored):
+    """One start from the default point lands on the stored optimum (not started from it)."""
+    result = rl.calibrate_plant(n_starts=1, max_nfev=60)
+    assert_allclose(result.plant.gain, stored.gain, rtol=1e-3)
+    assert_allclose(result.plant.delay, stored.delay, rtol=2e-2)  # tau trades with the lag
+    new = {(c.quantity, c.case): c.model for c in result.cells}
+    old = cal.model_cells(stored)
+    for c in result.cells:
+        assert abs(new[c.quantity, c.case] - old[c.quantity, c.case]) < 0.05 * c.tolerance
+
+
+def test_calibration_warns_when_it_stops_early():
+    with pytest.warns(RuntimeWarning, match="did not converge"):
+        cal.calibrate_plant(n_starts=1, max_nfev=1)
+
+
+def test_sensitivity_signs(stored):
+    s = cal.parameter_sensitivity(stored, 1.1)
+    # more gain: higher crossover, less gain margin; a longer delay: lower crossover
+    assert all(s["gain"][("omega_b", k)] > 0 and s["gain"][("gm", k)] < 0 for k in range(1, 8))
+    assert all(s["delay"][("omega_b", k)] < 0 for k in range(1, 8))
+    # the gain margin scales exactly with 1/K: +10 % gain is -0.83 dB
+    assert_allclose(s["gain"][("gm", 1)], -20 * np.log10(1.1), atol=1e-6)

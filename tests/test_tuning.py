@@ -1,0 +1,34 @@
+"""The paper's tuning procedure."""
+
+import numpy as np
+import pytest
+
+import resetlab as rl
+from resetlab.metrics import characteristics_on_grid
+from resetlab.tuning import max_admissible_gain, tune_case
+from resetlab.units import db_to_mag, deg_to_rad, hz_to_rad, mag_to_db, rad_to_deg
+
+W = hz_to_rad(np.geomspace(10, 5000, 1500))
+
+
+def test_max_admissible_gain_is_on_a_bound():
+    L = rl.paper_case(1).open_loop(W)
+    c = max_admissible_gain(W, L, deg_to_rad(60), db_to_mag(6))
+    _, pm, gm, _ = characteristics_on_grid(W, c * L)
+    assert pm >= deg_to_rad(60) - 1e-9 and gm >= db_to_mag(6) - 1e-9
+    # one part in a million more gain breaks one of the bounds: the answer sits on it
+    _, pm2, gm2, _ = characteristics_on_grid(W, c * (1 + 1e-6) * L)
+    assert pm2 < deg_to_rad(60) or gm2 < db_to_mag(6)
+
+
+@pytest.mark.parametrize("k", [1, 4])
+def test_tuned_case_meets_margins_and_beats_table_v(k):
+    t = tune_case(k, rl.load_plant(), W)
+    assert rad_to_deg(t.margins.phase_margin) >= 60 - 1e-3
+    assert mag_to_db(t.margins.gain_margin) >= 6 - 1e-3
+    t.loop.check_stable()
+    # Table V's controller is a feasible point of the search only if it meets the bounds;
+    # the tuned crossover is at least as high as Table V's whenever it does
+    table_v = rl.paper_case(k).margins(W)
+    if rad_to_deg(table_v.phase_margin) >= 60 and mag_to_db(table_v.gain_margin) >= 6:
+        assert t.margins.omega_b >= table_v.omega_b
