@@ -35,6 +35,9 @@ $(STAMP): $(ROOT)/pyproject.toml
 $(BUILD)/notebooks/%.ipynb: $(ROOT)/notebooks/%.ipynb $(ROOT)/expected/%.csv $(LIB) | $(STAMP)
 	$(PY) -m resetlab.runner $* --out-dir $(BUILD) -p quick False
 
+# `make nb-<stem>` rebuilds one notebook (and what it makes) if it is out of date.
+nb-%: $(BUILD)/notebooks/%.ipynb ;
+
 compare: $(EXECUTED) | $(STAMP)
 	$(PY) -m resetlab.expected --build $(BUILD) $(STEMS)
 

@@ -126,3 +126,14 @@ def test_bad_inputs(blocks):
         loop.margins(W[::-1])
     with pytest.raises(ValueError, match="case must be an integer 1..7"):
         rl.paper_case(8, plant=plant)
+
+
+def test_nrc_inner_loop_has_its_pole_at_zero():
+    """gamma = 1: 1 + G(0) C_d(0) = 0, so G/(1 + G C_d) grows like 1/omega at low frequency."""
+    loop = rl.paper_case(1)
+    g0 = loop.plant(0j)
+    assert abs(1 + g0 * loop.damping(0j)) < 1e-12
+    w = np.array([1e-2, 1e-1])
+    p = np.abs(loop.damped_plant(w))
+    np.testing.assert_allclose(p[0] / p[1], 10.0, rtol=1e-3)  # integrator-like slope
+    assert np.all(loop.closed_loop_poles().real < 0)  # and the outer loop closes it stably
