@@ -6,7 +6,7 @@ analyses dual-loop (damping + tracking) reset control systems, and simulates
 them as a sampled controller runs them.
 """
 
-from . import cases, expected, lti, metrics, plant, units
+from . import cases, claims_time, expected, experiment, lti, metrics, plant, units
 from .calibration import calibrate_plant
 from .cases import (
     case_cglp,
@@ -15,6 +15,14 @@ from .cases import (
     case_spec,
     paper_case,
     tracking_controller,
+)
+from .experiment import (
+    MeasuredResponse,
+    ResponseCharacteristics,
+    calibrate_amplitude_noise,
+    measure_responses,
+    response_characteristics,
+    tracking_rms,
 )
 from .hosidf import hosidf, trigger_phase
 from .loop import DualLoop, LoopMargins, PseudoSensitivity, UnstableLoopError
@@ -103,4 +111,12 @@ __all__ = [
     "simulate_reset_element",
     "sine_reference",
     "triangle_reference",
+    "experiment",
+    "claims_time",
+    "MeasuredResponse",
+    "ResponseCharacteristics",
+    "calibrate_amplitude_noise",
+    "measure_responses",
+    "response_characteristics",
+    "tracking_rms",
 ]

@@ -20,7 +20,7 @@ from numpy.typing import ArrayLike  # noqa: E402
 from .units import mag_to_db, rad_to_deg  # noqa: E402
 
 __all__ = ["COLORS", "case_style", "lead_style", "bode_axes", "magnitude_axes", "plot_bode",
-           "save_figure", "shade_band"]
+           "plot_measured", "save_figure", "shade_band"]
 
 COLORS = {
     "blue": (0.0, 0.4470, 0.7410),
@@ -88,6 +88,27 @@ def plot_bode(axes, f_hz: ArrayLike, response: ArrayLike, unwrap: bool = True,
         ph = np.unwrap(np.angle(h)) if unwrap else np.angle(h)
         style = {k: v for k, v in style.items() if k != "label"}
         ax_p.plot(f_hz, rad_to_deg(ph), **style)
+
+
+def plot_measured(axes, f_hz: ArrayLike, response: ArrayLike, flagged: ArrayLike | None = None,
+                  phase: bool = True, marker: str = "o", **style) -> None:
+    """Add measured points of one complex response to Bode axes (markers, no line).
+
+    Points where ``flagged`` is True (e.g. more than two resets per period) are
+    drawn as crosses, the others as open ``marker`` symbols; ``axes`` is
+    ``(ax_mag, ax_phase)`` (``ax_phase`` unused when ``phase`` is False). The
+    phase is unwrapped.
+    """
+    ax_m, ax_p = axes
+    f, h = np.asarray(f_hz), np.asarray(response)
+    bad = np.zeros(f.shape, bool) if flagged is None else np.asarray(flagged, bool)
+    colour = style.get("color")
+    values = [(ax_m, mag_to_db(h))]
+    if phase:
+        values.append((ax_p, rad_to_deg(np.unwrap(np.angle(h)))))
+    for ax, v in values:
+        ax.plot(f[~bad], v[~bad], marker, linestyle="none", ms=2.5, mfc="none", color=colour)
+        ax.plot(f[bad], v[bad], "x", ms=4, color=colour)
 
 
 def shade_band(ax, f_lo_hz: float, f_hi_hz: float, **kw) -> None:

@@ -1,0 +1,642 @@
+"""Virtual experiments on the simulated closed loop (paper Sec. V; DESIGN.md section 5).
+
+The hardware is not here; the sampled closed loop of :mod:`resetlab.simulate`
+(Tustin controllers, exact ZOH plant with its delay, resets where the sampled
+trigger changes sign) stands in for the FPGA. This module does with it what a
+lab does with the real loop:
+
+- **Frequency responses from sine responses** (:func:`measure_responses`):
+  the closed loop is driven by ``r = A sin(omega t)``, and after the transient
+  the first harmonics ``R_1``, ``E_1``, ``Y_1`` of ``r``, ``e = r - y_m`` and
+  the measured output ``y_m`` are taken over a whole number of periods that
+  spans a whole number of samples (coherent sampling: the measurement
+  frequencies are moved by at most half a DFT bin so that this holds). ``S_er = E_1/R_1``,
+  ``T_yr = Y_1/R_1`` and the open loop ``L = Y_1/E_1``; the resets per period
+  in the same window are counted.
+- **Characteristics of sampled responses** (:func:`response_characteristics`):
+  the paper's Table VI quantities (omega_b, PM, GM, omega_c) located on
+  measured points by linear interpolation in log-frequency of the magnitude
+  in dB and the unwrapped phase, and :func:`refinement_frequencies` to measure
+  again near each crossing.
+- **Tracking** (:func:`tracking_rms`): RMS of ``e = r - y_m`` over whole
+  steady-state periods of a symmetric triangle, without delay compensation,
+  and :func:`calibrate_amplitude_noise` for the two quantities the paper does
+  not give (the triangle amplitude and the sensor-noise level).
+
+Units: rad/s, s and the plant's output unit (um for the P-621.1CD model)
+inside, as everywhere in the library.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._validate import as_frequencies, describe, finite_scalar, positive_scalar
+from .cases import SAMPLE_TIME
+from .loop import DualLoop
+from .metrics import fourier_coefficient, rms, sign_changes
+from .simulate import (
+    DiscreteLoop,
+    SimulationResult,
+    discretise,
+    simulate,
+    simulate_many,
+    triangle_reference,
+)
+from .units import db_to_mag, hz_to_rad, mag_to_db, rad_to_hz
+
+__all__ = [
+    "MeasuredResponse",
+    "ResponseCharacteristics",
+    "Calibration",
+    "whole_periods",
+    "coherent_window",
+    "measure_responses",
+    "merge_responses",
+    "open_loop_crossover",
+    "response_characteristics",
+    "refinement_frequencies",
+    "rms_over_periods",
+    "tracking_run",
+    "tracking_rms",
+    "calibrate_amplitude_noise",
+]
+
+#: Samples held by one :func:`simulate_many` call of :func:`measure_responses` (about 50 bytes
+#: each for the six stored signals): larger batches are split.
+MAX_BATCH_SAMPLES = 2_000_000
+
+
+# -- results --------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class MeasuredResponse:
+    """First harmonics of simulated steady-state sine responses of one loop.
+
+    Attributes
+    ----------
+    omega : ndarray
+        Measurement frequencies [rad/s], increasing (coherent: see :func:`coherent_window`).
+    R1, E1, Y1 : ndarray, complex
+        First harmonics ``c`` (``x ~ |c| sin(omega t + angle c)``) of the reference,
+        the error ``e = r - y_m`` and the measured output ``y_m`` (``= y`` without
+        noise) [plant output units]; ``E1 = R1 - Y1``.
+    resets_per_period : ndarray
+        Mean number of resets per period in the measurement window (0 for a linear loop).
+    peak_error : ndarray
+        ``max |e|`` over the window divided by ``|R_1|``: the time-domain
+        counterpart of the pseudo-sensitivity magnitude (all harmonics).
+    periods : ndarray of int
+        Whole periods in each measurement window.
+    has_reset : bool
+        False for a linear loop.
+    """
+
+    omega: NDArray[np.float64]
+    R1: NDArray[np.complex128]
+    E1: NDArray[np.complex128]
+    Y1: NDArray[np.complex128]
+    resets_per_period: NDArray[np.float64]
+    peak_error: NDArray[np.float64]
+    periods: NDArray[np.int_]
+    has_reset: bool
+
+    @property
+    def S(self) -> NDArray[np.complex128]:
+        """Measured error sensitivity ``S_er = E_1/R_1``."""
+        return self.E1 / self.R1
+
+    @property
+    def T(self) -> NDArray[np.complex128]:
+        """Measured closed loop ``T_yr = Y_1/R_1``."""
+        return self.Y1 / self.R1
+
+    @property
+    def L(self) -> NDArray[np.complex128]:
+        """Measured open loop ``L = Y_1/E_1``."""
+        return self.Y1 / self.E1
+
+    @property
+    def multiple_resets(self) -> NDArray[np.bool_]:
+        """True where more than two resets per period occurred (HOSIDF assumption broken)."""
+        return self.resets_per_period > 2.0 + 1e-9
+
+    def max_resets_near(self, omega: float, span: float = 0.05) -> float:
+        """Largest resets per period measured within ``omega (1 +- span)`` [rad/s].
+
+        nan when no point lies there, or ``omega`` is nan (e.g. ``omega_pc`` without a
+        phase crossover).
+        """
+        if isinstance(omega, numbers.Real) and math.isnan(omega):
+            return float("nan")
+        w = positive_scalar(omega, "omega")
+        near = np.abs(np.log(self.omega / w)) <= np.log1p(positive_scalar(span, "span", "-"))
+        return float(self.resets_per_period[near].max()) if near.any() else float("nan")
+
+    def characteristics(self, band_db: float = 3.0) -> ResponseCharacteristics:
+        """:func:`response_characteristics` of the measured ``L`` and ``T``."""
+        return response_characteristics(self.omega, self.L, self.T, band_db)
+
+
+@dataclass(frozen=True)
+class ResponseCharacteristics:
+    """Table VI quantities of a sampled open loop ``L`` and closed loop ``T``.
+
+    Attributes
+    ----------
+    omega_b : float
+        First 0 dB crossing of ``|L|`` [rad/s].
+    phase_margin : float
+        ``pi + angle L(j omega_b)`` (unwrapped phase) [rad].
+    gain_margin : float
+        Smallest ``1/|L|`` at a phase crossover above ``omega_b`` [ratio] (``inf``: none).
+    omega_pc : float
+        That phase crossover [rad/s] (``nan``: none on the grid).
+    omega_c : float
+        First frequency where ``|T|`` leaves the +-``band_db`` band [rad/s].
+    """
+
+    omega_b: float
+    phase_margin: float
+    gain_margin: float
+    omega_pc: float
+    omega_c: float
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """Triangle amplitude and noise level matched to two target RMS values.
+
+    Attributes
+    ----------
+    amplitude : float
+        Triangle peak amplitude [plant output units].
+    noise_std : float
+        Standard deviation of the measurement noise [plant output units].
+    rms : tuple of float
+        RMS reached at the amplitude cell and at the noise cell.
+    target : tuple of float
+        The two target RMS values.
+    iterations : int
+        Corrections after the first (superposition) solution.
+    """
+
+    amplitude: float
+    noise_std: float
+    rms: tuple[float, float]
+    target: tuple[float, float]
+    iterations: int
+
+    @property
+    def relative_residual(self) -> float:
+        """Largest ``|rms/target - 1|`` of the two cells."""
+        return max(abs(r / t - 1.0) for r, t in zip(self.rms, self.target, strict=True))
+
+
+# -- windows --------------------------------------------------------------------------------
+def _count(value: object, name: str, minimum: int = 1) -> int:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}; got {describe(value)}")
+    return int(value)
+
+
+def whole_periods(omega: float, min_periods: int = 1, min_time: float = 0.0) -> int:
+    """Smallest whole number of periods of ``omega`` that is >= ``min_periods`` and spans
+    at least ``min_time`` [s].
+
+    Parameters
+    ----------
+    omega : float
+        Angular frequency [rad/s], > 0.
+    min_periods : int
+        At least this many periods, >= 1.
+    min_time : float
+        At least this long [s], >= 0.
+    """
+    f = rad_to_hz(positive_scalar(omega, "omega"))
+    t = finite_scalar(min_time, "min_time")
+    if t < 0:
+        raise ValueError(f"min_time must be >= 0 [s]; got {t!r}")
+    return max(_count(min_periods, "min_periods"), int(math.ceil(t * f - 1e-9)))
+
+
+def coherent_window(omega: ArrayLike, periods: ArrayLike, dt: float = SAMPLE_TIME
+                    ) -> tuple[NDArray[np.float64], NDArray[np.int_]]:
+    """Frequencies moved so that ``periods`` whole periods span a whole number of samples.
+
+    ``N = round(periods 2 pi/(omega dt))`` samples and ``omega' = periods 2 pi/(N dt)``:
+    over the window of ``N`` samples the DFT bin of ``omega'`` (and of its
+    harmonics) is exact, so the measured harmonic has no leakage. The shift is
+    at most half a bin, ``|omega'/omega - 1| <= 1/(2N)``.
+
+    Parameters
+    ----------
+    omega : array_like
+        Target angular frequencies [rad/s], > 0.
+    periods : array_like of int
+        Whole periods per window (broadcast against ``omega``), >= 1.
+    dt : float
+        Sample time [s], > 0.
+
+    Returns
+    -------
+    omega_coherent : ndarray [rad/s]
+    samples : ndarray of int
+        Window length ``N`` in samples.
+    """
+    w = as_frequencies(omega)
+    dt = positive_scalar(dt, "dt", unit="s")
+    m = np.asarray(periods)
+    if m.dtype.kind not in "iu" or np.any(m < 1):
+        raise ValueError(f"periods must be integers >= 1; got {describe(periods)}")
+    w, m = np.broadcast_arrays(w, m)
+    above = rad_to_hz(w) >= 0.5 / dt
+    if np.any(above):
+        raise ValueError(f"omega must be below the Nyquist frequency {0.5 / dt:.6g} Hz of "
+                         f"dt={dt!r} s; got {float(rad_to_hz(w[above].flat[0])):.6g} Hz")
+    n = np.rint(m * _period(w) / dt).astype(int)
+    return hz_to_rad(m / (n * dt)), n
+
+
+def _period(omega: ArrayLike) -> NDArray | float:
+    """Period [s] of the angular frequency ``omega`` [rad/s]."""
+    return 1.0 / rad_to_hz(omega)
+
+
+# -- frequency responses from sine responses ------------------------------------------------
+def _as_discrete(loop: object, dt: float, name: str) -> DiscreteLoop:
+    if isinstance(loop, DiscreteLoop):
+        return loop
+    if isinstance(loop, DualLoop):
+        return discretise(loop, dt)
+    raise TypeError(f"{name} must be a DualLoop or a DiscreteLoop; got {type(loop).__name__}")
+
+
+def _batches(lengths: NDArray, limit: int) -> list[NDArray]:
+    """Run indices grouped (longest first) so that runs x longest length <= limit."""
+    order = np.argsort(-lengths, kind="stable")
+    groups, current = [], []
+    for i in order:
+        if current and (len(current) + 1) * lengths[current[0]] > limit:
+            groups.append(np.array(current))
+            current = []
+        current.append(int(i))
+    groups.append(np.array(current))
+    return groups
+
+
+def _harmonics(res: SimulationResult, omega: float, n_win: int, periods: int) -> tuple:
+    sl = slice(res.t.size - n_win, res.t.size)
+    t = res.t[sl]
+    # the measured output y_m = r - e (y plus the sensor noise), as a lab records it
+    r1, e1, y1 = (fourier_coefficient(x[sl], t, omega, 1) for x in (res.r, res.e, res.r - res.e))
+    idx = res.reset_indices
+    n_reset = np.count_nonzero(idx >= sl.start)
+    return r1, e1, y1, n_reset / periods, float(np.max(np.abs(res.e[sl])))
+
+
+def measure_responses(loops: DualLoop | DiscreteLoop | Sequence[DualLoop | DiscreteLoop],
+                      omega: ArrayLike, *, amplitude: float = 1.0, dt: float = SAMPLE_TIME,
+                      settle: float = 0.15, settle_periods: int = 2, min_periods: int = 4,
+                      min_window: float = 0.02, noise_std: float = 0.0, seed: int | None = None
+                      ) -> tuple[MeasuredResponse, ...]:
+    """Measure ``S_er``, ``T_yr`` and ``L`` of each loop from simulated sine responses.
+
+    Every (loop, frequency) pair is one run of ``r = amplitude sin(omega' t)``
+    from rest: first ``max(settle, settle_periods/f)`` seconds of transient,
+    then a window of whole periods (at least ``min_periods`` and
+    ``min_window`` seconds) at the coherent frequency ``omega'``
+    (:func:`coherent_window`). The runs go through :func:`simulate_many` in
+    batches (parallel over the cores).
+
+    Parameters
+    ----------
+    loops : DualLoop, DiscreteLoop, or a sequence of them
+        The loops to measure (each discretised once at ``dt``).
+    omega : array_like, 1-D
+        Target frequencies [rad/s], > 0, below Nyquist.
+    amplitude : float
+        Reference amplitude [plant output units], > 0 (without noise the
+        loop is homogeneous: the results do not depend on it).
+    dt : float
+        Sample time [s], > 0.
+    settle : float
+        Transient skipped before the window [s], >= 0.
+    settle_periods, min_periods : int
+        Periods of transient (at least) and of window (at least).
+    min_window : float
+        Shortest window [s], >= 0.
+    noise_std : float
+        Measurement noise on ``y`` [plant output units], >= 0.
+    seed : int, optional
+        Seed of the noise (one draw per batch, see :func:`simulate_many`).
+
+    Returns
+    -------
+    tuple of MeasuredResponse
+        One per loop, at the coherent frequencies, increasing (targets that
+        share one coherent frequency are measured once).
+    """
+    single = isinstance(loops, DualLoop | DiscreteLoop)
+    seq = [loops] if single else list(loops) if isinstance(loops, Sequence) else None
+    if not seq:
+        raise TypeError(f"loops must be a loop or a non-empty sequence of loops; "
+                        f"got {describe(loops)}")
+    dt = positive_scalar(dt, "dt", unit="s")
+    dls = [_as_discrete(lp, dt, f"loops[{i}]") for i, lp in enumerate(seq)]
+    w = np.sort(as_frequencies(omega).reshape(-1))
+    a = positive_scalar(amplitude, "amplitude", unit="plant output units")
+    settle = finite_scalar(settle, "settle")
+    if settle < 0:
+        raise ValueError(f"settle must be >= 0 [s]; got {settle!r}")
+    _count(settle_periods, "settle_periods", 0)
+    m = np.array([whole_periods(x, min_periods, min_window) for x in w])
+    wc, n_win = coherent_window(w, m, dt)
+    wc, first = np.unique(wc, return_index=True)  # targets that met on one coherent point
+    m, n_win = m[first], n_win[first]
+    n_settle = np.ceil(np.maximum(settle, settle_periods * _period(wc)) / dt).astype(int)
+    out = _run_sines(dls, wc, n_settle, n_win, m, a, dt, noise_std, seed)
+    return tuple(MeasuredResponse(wc.copy(), o[:, 0], o[:, 1], o[:, 2], o[:, 3].real,
+                                  o[:, 4].real, m.copy(), dl.reset is not None)
+                 for o, dl in zip(out, dls, strict=True))
+
+
+def _run_sines(dls: list[DiscreteLoop], wc: NDArray, n_settle: NDArray, n_win: NDArray,
+               m: NDArray, a: float, dt: float, noise_std: float, seed: int | None) -> NDArray:
+    """Harmonics ``(R1, E1, Y1, resets/period, peak |e|)`` per (loop, frequency), batched."""
+    runs = [(i, j) for i in range(len(dls)) for j in range(wc.size)]
+    lengths = np.array([n_settle[j] + n_win[j] for _, j in runs])
+    out = np.zeros((len(runs), 5), dtype=complex)
+    for group in _batches(lengths, MAX_BATCH_SAMPLES):
+        t = np.arange(int(lengths[group[0]])) * dt
+        R = np.vstack([a * np.sin(wc[runs[g][1]] * t) for g in group])
+        res = simulate_many([dls[runs[g][0]] for g in group], R, dt, noise_std=noise_std,
+                            seed=seed)
+        for g, rr in zip(group, res, strict=True):
+            j = runs[g][1]
+            out[g] = _harmonics(rr, float(wc[j]), int(n_win[j]), int(m[j]))
+    return out.reshape(len(dls), wc.size, 5)
+
+
+def merge_responses(a: MeasuredResponse, b: MeasuredResponse) -> MeasuredResponse:
+    """The points of two measurements of the same loop, sorted by frequency.
+
+    Where both hold (nearly, relative 1e-9) the same frequency, ``a``'s point is kept.
+    """
+    for name, x in (("a", a), ("b", b)):
+        if not isinstance(x, MeasuredResponse):
+            raise TypeError(f"{name} must be a MeasuredResponse; got {type(x).__name__}")
+    if a.has_reset != b.has_reset:
+        raise ValueError("a and b must measure the same loop: one has a reset element, "
+                         "the other not")
+    dup = np.isclose(b.omega[:, None], a.omega[None, :], rtol=1e-9, atol=0.0).any(axis=1)
+    keep = ~dup
+    fields = ("omega", "R1", "E1", "Y1", "resets_per_period", "peak_error", "periods")
+    cat = {f: np.concatenate([getattr(a, f), getattr(b, f)[keep]]) for f in fields}
+    order = np.argsort(cat["omega"], kind="stable")
+    return MeasuredResponse(**{f: v[order] for f, v in cat.items()}, has_reset=a.has_reset)
+
+
+# -- characteristics of sampled responses ---------------------------------------------------
+def _interp_crossing(x: NDArray, v: NDArray, level: float, after: float = -np.inf
+                     ) -> float | None:
+    """First ``x`` (above ``after``) where ``v`` crosses ``level``, linear between samples."""
+    d = v - level
+    for k in sign_changes(d):
+        x0 = x[k - 1] + (x[k] - x[k - 1]) * d[k - 1] / (d[k - 1] - d[k])
+        if x0 > after:
+            return float(x0)
+    return None
+
+
+def _phase_crossovers(x: NDArray, ph: NDArray, after: float) -> list[float]:
+    """Every ``x`` above ``after`` where the unwrapped phase passes an odd multiple of pi."""
+    q = np.floor((ph + np.pi) / (2.0 * np.pi))  # changes where ph passes -pi + 2 pi k
+    out = []
+    for k in np.flatnonzero(np.diff(q) != 0) + 1:
+        level = (2.0 * max(q[k - 1], q[k]) - 1.0) * np.pi
+        x0 = x[k - 1] + (x[k] - x[k - 1]) * (level - ph[k - 1]) / (ph[k] - ph[k - 1])
+        if x0 > after:
+            out.append(float(x0))
+    return out
+
+
+def _sampled(omega: ArrayLike, *responses: ArrayLike) -> tuple[NDArray, ...]:
+    w = as_frequencies(omega).reshape(-1)
+    if w.size < 2 or np.any(np.diff(w) <= 0):
+        raise ValueError("omega must be a strictly increasing grid of at least 2 frequencies")
+    out = tuple(np.asarray(v, dtype=complex).reshape(-1) for v in responses)
+    if any(v.shape != w.shape for v in out):
+        raise ValueError(f"each response must have omega's {w.size} points; got "
+                         f"{[v.size for v in out]}")
+    return (w,) + out
+
+
+def open_loop_crossover(omega: ArrayLike, L: ArrayLike) -> float:
+    """First 0 dB crossing of a sampled ``|L|`` [rad/s] (dB linear in ``log omega`` between
+    samples); see :func:`response_characteristics`.
+
+    Raises
+    ------
+    ValueError
+        If ``|L|`` does not cross 0 dB on the grid.
+    """
+    w, L = _sampled(omega, L)
+    xb = _interp_crossing(np.log(w), mag_to_db(L), 0.0)
+    if xb is None:
+        raise ValueError(f"|L| does not cross 0 dB on omega in [{w[0]:.4g}, {w[-1]:.4g}] "
+                         "rad/s; widen the grid")
+    return float(np.exp(xb))
+
+
+def response_characteristics(omega: ArrayLike, L: ArrayLike, T: ArrayLike,
+                             band_db: float = 3.0) -> ResponseCharacteristics:
+    """omega_b, PM, GM and omega_c of sampled responses (paper Table VI).
+
+    Between samples, the magnitude in dB and the unwrapped phase are
+    interpolated linearly in ``log omega``. omega_b is the first 0 dB crossing
+    of ``|L|``; PM ``= pi + angle L`` there; phase crossovers are where the
+    unwrapped phase of ``L`` passes an odd multiple of ``pi`` above omega_b,
+    and GM is the smallest ``1/|L|`` among them (as
+    :meth:`resetlab.loop.DualLoop.margins`); omega_c is the first frequency
+    where ``|T|`` leaves +-``band_db`` dB (as :meth:`DualLoop.bandwidth`).
+
+    Parameters
+    ----------
+    omega : array_like, 1-D
+        Strictly increasing frequencies [rad/s], > 0, dense enough that the
+        phase of ``L`` changes by less than pi between neighbours.
+    L, T : array_like, complex
+        Open and closed loop at ``omega``.
+    band_db : float
+        Half-width of the closed-loop band [dB], > 0.
+
+    Raises
+    ------
+    ValueError
+        If the grid does not hold the 0 dB crossing of ``|L|``, ``|T|`` starts
+        outside the band or never leaves it.
+    """
+    w, L, T = _sampled(omega, L, T)
+    band = positive_scalar(band_db, "band_db", unit="dB")
+    x, mag, ph, tm = np.log(w), mag_to_db(L), np.unwrap(np.angle(L)), mag_to_db(T)
+    xb = np.log(open_loop_crossover(w, L))
+    pm = np.pi + float(np.interp(xb, x, ph))
+    xpc, gm = None, np.inf
+    for xc in _phase_crossovers(x, ph, xb):  # the smallest margin counts (as DualLoop.margins)
+        g = float(db_to_mag(-np.interp(xc, x, mag)))
+        if g < gm:
+            xpc, gm = xc, g
+    if abs(tm[0]) >= band:
+        raise ValueError(f"|T| is outside +-{band:g} dB at omega[0]={w[0]!r}; start lower")
+    found = [c for c in (_interp_crossing(x, tm, -band), _interp_crossing(x, tm, band))
+             if c is not None]
+    if not found:
+        raise ValueError(f"|T| stays within +-{band:g} dB on the whole grid; widen it")
+    return ResponseCharacteristics(float(np.exp(xb)), pm, gm,
+                                   np.nan if xpc is None else float(np.exp(xpc)),
+                                   float(np.exp(min(found))))
+
+
+def refinement_frequencies(ch: ResponseCharacteristics, span: float = 0.02, n: int = 5
+                           ) -> NDArray[np.float64]:
+    """Frequencies to measure again around omega_b, the phase crossover and omega_c.
+
+    ``n`` log-spaced points over ``[w/(1 + span), w (1 + span)]`` around each
+    (finite) crossing, sorted [rad/s].
+    """
+    if not isinstance(ch, ResponseCharacteristics):
+        raise TypeError(f"ch must be ResponseCharacteristics; got {type(ch).__name__}")
+    s = positive_scalar(span, "span", unit="-")
+    n = _count(n, "n", 2)
+    centres = [c for c in (ch.omega_b, ch.omega_pc, ch.omega_c) if np.isfinite(c)]
+    return np.sort(np.concatenate([np.geomspace(c / (1 + s), c * (1 + s), n) for c in centres]))
+
+
+# -- tracking ---------------------------------------------------------------------------------
+def rms_over_periods(x: ArrayLike, dt: float, omega: float, periods: int) -> float:
+    """RMS of the last ``periods`` whole periods of ``omega`` in the samples ``x``.
+
+    The window is ``round(periods 2 pi/(omega dt))`` samples at the end of ``x``.
+
+    Parameters
+    ----------
+    x : array_like, 1-D
+        Samples at spacing ``dt``, finite.
+    dt : float
+        Sample time [s], > 0.
+    omega : float
+        Fundamental angular frequency [rad/s], > 0.
+    periods : int
+        Whole periods, >= 1.
+    """
+    a = np.asarray(x, dtype=float)
+    if a.ndim != 1:
+        raise ValueError(f"x must be 1-D; got shape {a.shape}")
+    dt = positive_scalar(dt, "dt", unit="s")
+    w = positive_scalar(omega, "omega")
+    m = _count(periods, "periods")
+    n = int(round(m * _period(w) / dt))
+    if n < 2 or n > a.size:
+        raise ValueError(f"{m} period(s) of {rad_to_hz(w):.6g} Hz are {n} samples of "
+                         f"dt={dt!r} s; x holds {a.size} (need 2 <= window <= len(x))")
+    return rms(a[a.size - n:])
+
+
+def tracking_run(loop: DualLoop | DiscreteLoop, omega: float, amplitude: float, *,
+                 periods: int, settle: float = 0.2, noise_std: float = 0.0,
+                 seed: int | None = None, dt: float = SAMPLE_TIME) -> SimulationResult:
+    """Simulate tracking of a symmetric triangle: ``settle`` seconds, then ``periods`` periods.
+
+    The reference is :func:`resetlab.simulate.triangle_reference` (zero mean,
+    peak ``amplitude``), run from rest for ``settle + periods 2 pi/omega``
+    seconds; noise as in :func:`resetlab.simulate.simulate`.
+    """
+    w = positive_scalar(omega, "omega")
+    m = _count(periods, "periods")
+    s = finite_scalar(settle, "settle")
+    if s < 0:
+        raise ValueError(f"settle must be >= 0 [s]; got {s!r}")
+    _, r = triangle_reference(w, amplitude, s + m * _period(w), dt)
+    return simulate(loop, r, dt, noise_std=noise_std, seed=seed)
+
+
+def tracking_rms(loop: DualLoop | DiscreteLoop, omega: float, amplitude: float, *,
+                 periods: int, settle: float = 0.2, noise_std: float = 0.0,
+                 seed: int | None = None, dt: float = SAMPLE_TIME) -> float:
+    """RMS tracking error ``e = r - y_m`` over the last ``periods`` whole periods [output units].
+
+    No delay compensation: ``e`` is the error the controller sees. Arguments
+    as for :func:`tracking_run`.
+    """
+    res = tracking_run(loop, omega, amplitude, periods=periods, settle=settle,
+                       noise_std=noise_std, seed=seed, dt=dt)
+    return rms_over_periods(res.e, res.dt, omega, periods)
+
+
+def calibrate_amplitude_noise(rms_amplitude_cell: Callable[[float, float], float],
+                              rms_noise_cell: Callable[[float, float], float],
+                              target_amplitude_cell: float, target_noise_cell: float, *,
+                              rtol: float = 1e-6, max_iter: int = 8) -> Calibration:
+    """Amplitude and noise level that give two target RMS errors.
+
+    ``rms_*_cell(amplitude, noise_std)`` return the RMS error of the
+    calibration runs: one where the amplitude dominates (e.g. Case 1 at
+    100 Hz), one where the noise does (Case 1 at 1 Hz). Without noise the
+    loop is homogeneous in the amplitude and the noise response is linear in
+    its level (seeded, the same draw every call), so
+    ``RMS^2 ~ A^2 u^2 + sigma^2 v^2 + delta`` with ``u = rms(1, 0)`` and
+    ``v = rms(0, 1)`` per cell: the 2 x 2 linear system in ``(A^2, sigma^2)``
+    is solved with ``delta = 0`` (superposition of uncorrelated parts), then
+    again with ``delta`` set to what the last full run showed (the cross
+    term of the drawn noise, or a nonlinearity), until both cells are within
+    ``rtol``.
+
+    Parameters
+    ----------
+    rms_amplitude_cell, rms_noise_cell : callable
+        ``(amplitude, noise_std) -> RMS`` [output units].
+    target_amplitude_cell, target_noise_cell : float
+        Target RMS values, > 0.
+    rtol : float
+        Relative tolerance on both cells.
+    max_iter : int
+        Corrections allowed after the first solution.
+
+    Raises
+    ------
+    ValueError
+        If the targets cannot be met with a real amplitude and noise level
+        (e.g. the noise cell's target is below the noiseless error the
+        amplitude cell requires), or the iteration does not converge.
+    """
+    cells = (rms_amplitude_cell, rms_noise_cell)
+    if not all(callable(c) for c in cells):
+        raise TypeError("rms_amplitude_cell and rms_noise_cell must be callables "
+                        "(amplitude, noise_std) -> RMS")
+    target = np.array([positive_scalar(target_amplitude_cell, "target_amplitude_cell", "-"),
+                       positive_scalar(target_noise_cell, "target_noise_cell", "-")])
+    tol = positive_scalar(rtol, "rtol", unit="-")
+    iters = _count(max_iter, "max_iter", 0)
+    M = np.array([[c(1.0, 0.0) ** 2, c(0.0, 1.0) ** 2] for c in cells])
+    delta = np.zeros(2)
+    for it in range(iters + 1):
+        a2, s2 = np.linalg.solve(M, target ** 2 - delta)
+        if a2 <= 0 or s2 < 0:
+            raise ValueError(
+                f"no amplitude and noise level give RMS {target[0]:.6g} and {target[1]:.6g}: "
+                f"the superposition solution is A^2 = {a2:.6g}, sigma^2 = {s2:.6g} (the noise "
+                "cell's target is below the noiseless error there, or the cells are swapped)")
+        a, s = math.sqrt(a2), math.sqrt(s2)
+        got = np.array([c(a, s) for c in cells])
+        if np.all(np.abs(got / target - 1.0) <= tol):
+            return Calibration(a, s, (float(got[0]), float(got[1])),
+                               (float(target[0]), float(target[1])), it)
+        delta = got ** 2 - M @ np.array([a2, s2])
+    raise ValueError(f"the calibration did not converge in {iters} corrections: RMS "
+                     f"{got[0]:.6g}, {got[1]:.6g} for targets {target[0]:.6g}, {target[1]:.6g}")
