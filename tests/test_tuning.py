@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import resetlab as rl
-from resetlab.metrics import characteristics_on_grid
+from resetlab.metrics import response_characteristics
 from resetlab.tuning import max_admissible_gain, tune_case
 from resetlab.units import db_to_mag, deg_to_rad, hz_to_rad, mag_to_db, rad_to_deg
 
@@ -14,11 +14,12 @@ W = hz_to_rad(np.geomspace(10, 5000, 1500))
 def test_max_admissible_gain_is_on_a_bound():
     L = rl.paper_case(1).open_loop(W)
     c = max_admissible_gain(W, L, deg_to_rad(60), db_to_mag(6))
-    _, pm, gm, _ = characteristics_on_grid(W, c * L)
-    assert pm >= deg_to_rad(60) - 1e-9 and gm >= db_to_mag(6) - 1e-9
+    ch = response_characteristics(W, c * L, c * L / (1 + c * L))
+    assert ch.phase_margin >= deg_to_rad(60) - 1e-9 and ch.gain_margin >= db_to_mag(6) - 1e-9
     # one part in a million more gain breaks one of the bounds: the answer sits on it
-    _, pm2, gm2, _ = characteristics_on_grid(W, c * (1 + 1e-6) * L)
-    assert pm2 < deg_to_rad(60) or gm2 < db_to_mag(6)
+    c2 = c * (1 + 1e-6)
+    ch2 = response_characteristics(W, c2 * L, c2 * L / (1 + c2 * L))
+    assert ch2.phase_margin < deg_to_rad(60) or ch2.gain_margin < db_to_mag(6)
 
 
 @pytest.mark.parametrize("k", [1, 4])

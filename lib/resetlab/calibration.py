@@ -31,9 +31,11 @@ one, while the paper's PM differ by 0.7 and 1.7 deg.
 
 For speed the fit evaluates the characteristics on a fixed 3000-point grid
 (5 Hz - 12 kHz, 0.26 % spacing) with the plant-independent controller part
-cached, each crossing located by interpolation in log-frequency (error about
-1e-5 relative, far inside the tolerances); the results reported are then
-recomputed with :class:`resetlab.loop.DualLoop` and root refinement.
+cached, each crossing located by interpolation in log-frequency
+(:func:`resetlab.metrics.response_characteristics`, the same function the
+virtual experiment applies to measured points; error far inside the
+tolerances); the results reported are then recomputed with
+:class:`resetlab.loop.DualLoop` and root refinement.
 """
 
 from __future__ import annotations
@@ -50,7 +52,7 @@ from scipy.optimize import least_squares
 from .cases import CASES, F_FIRST_RESONANCE_HZ, NRC_N, case_cglp, case_loop_blocks, paper_case
 from .expected import load_expected
 from .lti import frequency_response
-from .metrics import characteristics_on_grid
+from .metrics import response_characteristics
 from .plant import ModalPlant, Mode
 from .units import hz_to_rad, mag_to_db, rad_to_deg, rad_to_hz
 
@@ -209,9 +211,14 @@ class _Evaluator:
         p = g / (1.0 + g / plant.gain * self.allpass)
         out = {}
         for k in CASES:
-            wb, pm, gm, wc = characteristics_on_grid(self.w, self.chain[k] * p)
-            out.update({("omega_b", k): rad_to_hz(wb), ("pm", k): rad_to_deg(pm),
-                        ("gm", k): mag_to_db(gm), ("omega_c", k): rad_to_hz(wc)})
+            L = self.chain[k] * p
+            try:
+                ch = response_characteristics(self.w, L, L / (1.0 + L))
+                vals = (rad_to_hz(ch.omega_b), rad_to_deg(ch.phase_margin),
+                        mag_to_db(ch.gain_margin), rad_to_hz(ch.omega_c))
+            except ValueError:  # no crossover on the grid: the residual takes a penalty
+                vals = (np.nan,) * 4
+            out.update({(q, k): v for q, v in zip(QUANTITIES, vals, strict=True)})
         return out
 
 

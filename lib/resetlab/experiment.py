@@ -40,7 +40,13 @@ from numpy.typing import ArrayLike, NDArray
 from ._validate import as_frequencies, describe, finite_scalar, positive_scalar
 from .cases import SAMPLE_TIME
 from .loop import DualLoop
-from .metrics import fourier_coefficient, rms, sign_changes
+from .metrics import (
+    ResponseCharacteristics,
+    fourier_coefficient,
+    open_loop_crossover,
+    response_characteristics,
+    rms,
+)
 from .simulate import (
     DiscreteLoop,
     SimulationResult,
@@ -49,7 +55,7 @@ from .simulate import (
     simulate_many,
     triangle_reference,
 )
-from .units import db_to_mag, hz_to_rad, mag_to_db, rad_to_hz
+from .units import hz_to_rad, rad_to_hz
 
 __all__ = [
     "MeasuredResponse",
@@ -141,31 +147,6 @@ class MeasuredResponse:
     def characteristics(self, band_db: float = 3.0) -> ResponseCharacteristics:
         """:func:`response_characteristics` of the measured ``L`` and ``T``."""
         return response_characteristics(self.omega, self.L, self.T, band_db)
-
-
-@dataclass(frozen=True)
-class ResponseCharacteristics:
-    """Table VI quantities of a sampled open loop ``L`` and closed loop ``T``.
-
-    Attributes
-    ----------
-    omega_b : float
-        First 0 dB crossing of ``|L|`` [rad/s].
-    phase_margin : float
-        ``pi + angle L(j omega_b)`` (unwrapped phase) [rad].
-    gain_margin : float
-        Smallest ``1/|L|`` at a phase crossover above ``omega_b`` [ratio] (``inf``: none).
-    omega_pc : float
-        That phase crossover [rad/s] (``nan``: none on the grid).
-    omega_c : float
-        First frequency where ``|T|`` leaves the +-``band_db`` band [rad/s].
-    """
-
-    omega_b: float
-    phase_margin: float
-    gain_margin: float
-    omega_pc: float
-    omega_c: float
 
 
 @dataclass(frozen=True)
@@ -403,106 +384,6 @@ def merge_responses(a: MeasuredResponse, b: MeasuredResponse) -> MeasuredRespons
 
 
 # -- characteristics of sampled responses ---------------------------------------------------
-def _interp_crossing(x: NDArray, v: NDArray, level: float, after: float = -np.inf
-                     ) -> float | None:
-    """First ``x`` (above ``after``) where ``v`` crosses ``level``, linear between samples."""
-    d = v - level
-    for k in sign_changes(d):
-        x0 = x[k - 1] + (x[k] - x[k - 1]) * d[k - 1] / (d[k - 1] - d[k])
-        if x0 > after:
-            return float(x0)
-    return None
-
-
-def _phase_crossovers(x: NDArray, ph: NDArray, after: float) -> list[float]:
-    """Every ``x`` above ``after`` where the unwrapped phase passes an odd multiple of pi."""
-    q = np.floor((ph + np.pi) / (2.0 * np.pi))  # changes where ph passes -pi + 2 pi k
-    out = []
-    for k in np.flatnonzero(np.diff(q) != 0) + 1:
-        level = (2.0 * max(q[k - 1], q[k]) - 1.0) * np.pi
-        x0 = x[k - 1] + (x[k] - x[k - 1]) * (level - ph[k - 1]) / (ph[k] - ph[k - 1])
-        if x0 > after:
-            out.append(float(x0))
-    return out
-
-
-def _sampled(omega: ArrayLike, *responses: ArrayLike) -> tuple[NDArray, ...]:
-    w = as_frequencies(omega).reshape(-1)
-    if w.size < 2 or np.any(np.diff(w) <= 0):
-        raise ValueError("omega must be a strictly increasing grid of at least 2 frequencies")
-    out = tuple(np.asarray(v, dtype=complex).reshape(-1) for v in responses)
-    if any(v.shape != w.shape for v in out):
-        raise ValueError(f"each response must have omega's {w.size} points; got "
-                         f"{[v.size for v in out]}")
-    return (w,) + out
-
-
-def open_loop_crossover(omega: ArrayLike, L: ArrayLike) -> float:
-    """First 0 dB crossing of a sampled ``|L|`` [rad/s] (dB linear in ``log omega`` between
-    samples); see :func:`response_characteristics`.
-
-    Raises
-    ------
-    ValueError
-        If ``|L|`` does not cross 0 dB on the grid.
-    """
-    w, L = _sampled(omega, L)
-    xb = _interp_crossing(np.log(w), mag_to_db(L), 0.0)
-    if xb is None:
-        raise ValueError(f"|L| does not cross 0 dB on omega in [{w[0]:.4g}, {w[-1]:.4g}] "
-                         "rad/s; widen the grid")
-    return float(np.exp(xb))
-
-
-def response_characteristics(omega: ArrayLike, L: ArrayLike, T: ArrayLike,
-                             band_db: float = 3.0) -> ResponseCharacteristics:
-    """omega_b, PM, GM and omega_c of sampled responses (paper Table VI).
-
-    Between samples, the magnitude in dB and the unwrapped phase are
-    interpolated linearly in ``log omega``. omega_b is the first 0 dB crossing
-    of ``|L|``; PM ``= pi + angle L`` there; phase crossovers are where the
-    unwrapped phase of ``L`` passes an odd multiple of ``pi`` above omega_b,
-    and GM is the smallest ``1/|L|`` among them (as
-    :meth:`resetlab.loop.DualLoop.margins`); omega_c is the first frequency
-    where ``|T|`` leaves +-``band_db`` dB (as :meth:`DualLoop.bandwidth`).
-
-    Parameters
-    ----------
-    omega : array_like, 1-D
-        Strictly increasing frequencies [rad/s], > 0, dense enough that the
-        phase of ``L`` changes by less than pi between neighbours.
-    L, T : array_like, complex
-        Open and closed loop at ``omega``.
-    band_db : float
-        Half-width of the closed-loop band [dB], > 0.
-
-    Raises
-    ------
-    ValueError
-        If the grid does not hold the 0 dB crossing of ``|L|``, ``|T|`` starts
-        outside the band or never leaves it.
-    """
-    w, L, T = _sampled(omega, L, T)
-    band = positive_scalar(band_db, "band_db", unit="dB")
-    x, mag, ph, tm = np.log(w), mag_to_db(L), np.unwrap(np.angle(L)), mag_to_db(T)
-    xb = np.log(open_loop_crossover(w, L))
-    pm = np.pi + float(np.interp(xb, x, ph))
-    xpc, gm = None, np.inf
-    for xc in _phase_crossovers(x, ph, xb):  # the smallest margin counts (as DualLoop.margins)
-        g = float(db_to_mag(-np.interp(xc, x, mag)))
-        if g < gm:
-            xpc, gm = xc, g
-    if abs(tm[0]) >= band:
-        raise ValueError(f"|T| is outside +-{band:g} dB at omega[0]={w[0]!r}; start lower")
-    found = [c for c in (_interp_crossing(x, tm, -band), _interp_crossing(x, tm, band))
-             if c is not None]
-    if not found:
-        raise ValueError(f"|T| stays within +-{band:g} dB on the whole grid; widen it")
-    return ResponseCharacteristics(float(np.exp(xb)), pm, gm,
-                                   np.nan if xpc is None else float(np.exp(xpc)),
-                                   float(np.exp(min(found))))
-
-
 def refinement_frequencies(ch: ResponseCharacteristics, span: float = 0.02, n: int = 5
                            ) -> NDArray[np.float64]:
     """Frequencies to measure again around omega_b, the phase crossover and omega_c.

@@ -1,15 +1,20 @@
-"""Array metrics: RMS, zero crossings, first harmonics, crossing frequencies."""
+"""Array metrics: RMS, zero crossings, first harmonics, crossing frequencies, and the
+Table VI characteristics (omega_b, PM, GM, omega_c) of responses known only on a grid."""
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import brentq
 
+from ._validate import as_frequencies, positive_scalar
+from .units import db_to_mag, mag_to_db
+
 __all__ = ["rms", "sign_changes", "count_sign_changes", "first_crossing", "fourier_coefficient",
-           "characteristics_on_grid"]
+           "ResponseCharacteristics", "open_loop_crossover", "response_characteristics"]
 
 
 def rms(x: ArrayLike) -> float:
@@ -75,49 +80,127 @@ def fourier_coefficient(x: ArrayLike, t: ArrayLike, omega: float, n: int = 1) ->
     return complex(a, b)
 
 
-def _interp_root(x: NDArray, y: NDArray, i: int) -> float:
-    """Root of ``y`` between samples ``i`` and ``i + 1``, linear in ``log x``."""
-    lx = np.log(x[i:i + 2])
-    return float(np.exp(lx[0] - y[i] * (lx[1] - lx[0]) / (y[i + 1] - y[i])))
+@dataclass(frozen=True)
+class ResponseCharacteristics:
+    """Table VI quantities of a sampled open loop ``L`` and closed loop ``T``.
 
-
-def characteristics_on_grid(omega: ArrayLike, L: ArrayLike, band_db: float = 3.0
-                            ) -> tuple[float, float, float, float]:
-    """``(omega_b, PM, GM, omega_c)`` of an open loop sampled on an increasing grid.
-
-    The sampled counterpart of :meth:`resetlab.loop.DualLoop.margins` and
-    ``bandwidth``, for responses known only on a grid (measured data, or a fit's
-    inner loop): every crossing is located by linear interpolation in
-    log-frequency of ``log|L|``, the phase, ``Im L/|L|`` and ``|20 log10 |T|| - 3``.
-
-    Returns
-    -------
+    Attributes
+    ----------
     omega_b : float
-        First 0 dB crossing of ``|L|`` [rad/s] (nan if none).
+        First 0 dB crossing of ``|L|`` [rad/s].
     phase_margin : float
-        ``pi + angle L(omega_b)`` [rad].
+        ``pi + angle L(j omega_b)`` (unwrapped phase) [rad].
     gain_margin : float
-        Smallest ``1/|L|`` over the phase crossovers above ``omega_b`` [ratio] (inf if none).
+        Smallest ``1/|L|`` at a phase crossover above ``omega_b`` [ratio] (``inf``: none).
+    omega_pc : float
+        That phase crossover [rad/s] (``nan``: none on the grid).
     omega_c : float
-        First frequency where ``|L/(1 + L)|`` leaves +-``band_db`` dB [rad/s] (nan if none).
+        First frequency where ``|T|`` leaves the +-``band_db`` band [rad/s].
     """
-    w = np.asarray(omega, dtype=float)
-    L = np.asarray(L, dtype=complex)
-    logmag = np.log(np.abs(L))
-    down = np.flatnonzero((logmag[:-1] >= 0) & (logmag[1:] < 0))
-    if down.size == 0:
-        return (np.nan,) * 4
-    i = int(down[0])
-    wb = _interp_root(w, logmag, i)
-    t = (np.log(wb) - np.log(w[i])) / (np.log(w[i + 1]) - np.log(w[i]))
-    pm = np.pi + float(np.angle(np.exp(1j * (np.angle(L[i]) + t * np.angle(L[i + 1] / L[i])))))
-    s = L.imag / np.abs(L)
-    pc = np.flatnonzero((w[:-1] > wb) & (np.sign(s[:-1]) != np.sign(s[1:])) & (L.real[:-1] < 0))
-    gm = np.inf
-    for j in pc:
-        tj = (np.log(_interp_root(w, s, int(j))) - np.log(w[j])) / (np.log(w[j + 1]) - np.log(w[j]))
-        gm = min(gm, float(np.exp(-(logmag[j] + tj * (logmag[j + 1] - logmag[j])))))
-    t_dev = np.abs(20.0 * np.log10(np.abs(L / (1.0 + L)))) - band_db
-    out = np.flatnonzero(t_dev > 0)
-    wc = _interp_root(w, t_dev, int(out[0]) - 1) if out.size and out[0] > 0 else np.nan
-    return wb, pm, gm, wc
+
+    omega_b: float
+    phase_margin: float
+    gain_margin: float
+    omega_pc: float
+    omega_c: float
+
+
+
+def _interp_crossing(x: NDArray, v: NDArray, level: float, after: float = -np.inf
+                     ) -> float | None:
+    """First ``x`` (above ``after``) where ``v`` crosses ``level``, linear between samples."""
+    d = v - level
+    for k in sign_changes(d):
+        x0 = x[k - 1] + (x[k] - x[k - 1]) * d[k - 1] / (d[k - 1] - d[k])
+        if x0 > after:
+            return float(x0)
+    return None
+
+
+def _phase_crossovers(x: NDArray, ph: NDArray, after: float) -> list[float]:
+    """Every ``x`` above ``after`` where the unwrapped phase passes an odd multiple of pi."""
+    q = np.floor((ph + np.pi) / (2.0 * np.pi))  # changes where ph passes -pi + 2 pi k
+    out = []
+    for k in np.flatnonzero(np.diff(q) != 0) + 1:
+        level = (2.0 * max(q[k - 1], q[k]) - 1.0) * np.pi
+        x0 = x[k - 1] + (x[k] - x[k - 1]) * (level - ph[k - 1]) / (ph[k] - ph[k - 1])
+        if x0 > after:
+            out.append(float(x0))
+    return out
+
+
+def _sampled(omega: ArrayLike, *responses: ArrayLike) -> tuple[NDArray, ...]:
+    w = as_frequencies(omega).reshape(-1)
+    if w.size < 2 or np.any(np.diff(w) <= 0):
+        raise ValueError("omega must be a strictly increasing grid of at least 2 frequencies")
+    out = tuple(np.asarray(v, dtype=complex).reshape(-1) for v in responses)
+    if any(v.shape != w.shape for v in out):
+        raise ValueError(f"each response must have omega's {w.size} points; got "
+                         f"{[v.size for v in out]}")
+    return (w,) + out
+
+
+def open_loop_crossover(omega: ArrayLike, L: ArrayLike) -> float:
+    """First 0 dB crossing of a sampled ``|L|`` [rad/s] (dB linear in ``log omega`` between
+    samples); see :func:`response_characteristics`.
+
+    Raises
+    ------
+    ValueError
+        If ``|L|`` does not cross 0 dB on the grid.
+    """
+    w, L = _sampled(omega, L)
+    xb = _interp_crossing(np.log(w), mag_to_db(L), 0.0)
+    if xb is None:
+        raise ValueError(f"|L| does not cross 0 dB on omega in [{w[0]:.4g}, {w[-1]:.4g}] "
+                         "rad/s; widen the grid")
+    return float(np.exp(xb))
+
+
+def response_characteristics(omega: ArrayLike, L: ArrayLike, T: ArrayLike,
+                             band_db: float = 3.0) -> ResponseCharacteristics:
+    """omega_b, PM, GM and omega_c of sampled responses (paper Table VI).
+
+    Between samples, the magnitude in dB and the unwrapped phase are
+    interpolated linearly in ``log omega``. omega_b is the first 0 dB crossing
+    of ``|L|``; PM ``= pi + angle L`` there; phase crossovers are where the
+    unwrapped phase of ``L`` passes an odd multiple of ``pi`` above omega_b,
+    and GM is the smallest ``1/|L|`` among them (as
+    :meth:`resetlab.loop.DualLoop.margins`); omega_c is the first frequency
+    where ``|T|`` leaves +-``band_db`` dB (as :meth:`DualLoop.bandwidth`).
+
+    Parameters
+    ----------
+    omega : array_like, 1-D
+        Strictly increasing frequencies [rad/s], > 0, dense enough that the
+        phase of ``L`` changes by less than pi between neighbours.
+    L, T : array_like, complex
+        Open and closed loop at ``omega``.
+    band_db : float
+        Half-width of the closed-loop band [dB], > 0.
+
+    Raises
+    ------
+    ValueError
+        If the grid does not hold the 0 dB crossing of ``|L|``, ``|T|`` starts
+        outside the band or never leaves it.
+    """
+    w, L, T = _sampled(omega, L, T)
+    band = positive_scalar(band_db, "band_db", unit="dB")
+    x, mag, ph, tm = np.log(w), mag_to_db(L), np.unwrap(np.angle(L)), mag_to_db(T)
+    xb = np.log(open_loop_crossover(w, L))
+    pm = np.pi + float(np.interp(xb, x, ph))
+    xpc, gm = None, np.inf
+    for xc in _phase_crossovers(x, ph, xb):  # the smallest margin counts (as DualLoop.margins)
+        g = float(db_to_mag(-np.interp(xc, x, mag)))
+        if g < gm:
+            xpc, gm = xc, g
+    if abs(tm[0]) >= band:
+        raise ValueError(f"|T| is outside +-{band:g} dB at omega[0]={w[0]!r}; start lower")
+    found = [c for c in (_interp_crossing(x, tm, -band), _interp_crossing(x, tm, band))
+             if c is not None]
+    if not found:
+        raise ValueError(f"|T| stays within +-{band:g} dB on the whole grid; widen it")
+    return ResponseCharacteristics(float(np.exp(xb)), pm, gm,
+                                   np.nan if xpc is None else float(np.exp(xpc)),
+                                   float(np.exp(min(found))))

@@ -25,7 +25,7 @@ from scipy.optimize import minimize
 
 from .cases import TrackingSpec, case_cglp, case_loop_blocks, case_spec, tracking_controller
 from .loop import DualLoop, LoopMargins
-from .metrics import characteristics_on_grid
+from .metrics import open_loop_crossover, response_characteristics
 from .units import db_to_mag, deg_to_rad
 
 __all__ = ["TuningResult", "max_admissible_gain", "tune_case"]
@@ -49,7 +49,7 @@ def max_admissible_gain(omega: NDArray, L: NDArray, pm_min: float, gm_min: float
     a second crossover near a mode the margins no longer describe stability.
 
     ``L`` is the open loop sampled on the increasing grid ``omega`` [rad/s]. The
-    margins of ``c L`` come from :func:`resetlab.metrics.characteristics_on_grid`;
+    margins of ``c L`` come from :func:`resetlab.metrics.response_characteristics`;
     ``c`` is the largest admissible gain of a 12 %-step scan of
     ``[1/c_max, c_max]``, refined by bisection towards the next, inadmissible one.
     Returns 0 if no gain on the scan is admissible.
@@ -57,9 +57,12 @@ def max_admissible_gain(omega: NDArray, L: NDArray, pm_min: float, gm_min: float
     mag = np.abs(L)
 
     def admissible(c: float) -> bool:
-        wb, pm, gm, _ = characteristics_on_grid(omega, c * L)
-        single = not np.any(c * mag[omega > wb] >= 1.0) if np.isfinite(wb) else False
-        return bool(single and pm >= pm_min and gm >= gm_min)
+        try:
+            ch = response_characteristics(omega, c * L, c * L / (1.0 + c * L))
+        except ValueError:  # no crossover on the grid
+            return False
+        single = not np.any(c * mag[omega > ch.omega_b] >= 1.0)
+        return bool(single and ch.phase_margin >= pm_min and ch.gain_margin >= gm_min)
 
     scan = np.geomspace(1.0 / c_max, c_max, 161)  # 12 % steps
     ok = np.flatnonzero([admissible(c) for c in scan])
@@ -122,8 +125,7 @@ def tune_case(k: int, plant, omega: NDArray, pm_min_deg: float = 60.0, gm_min_db
     def cost(x) -> float:
         L = unit_loop(spec_of(x))
         c = max_admissible_gain(omega, L, pm_min, gm_min)
-        wb = characteristics_on_grid(omega, c * L)[0] if c > 0 else np.nan
-        return -wb / omega[-1] if np.isfinite(wb) else 1.0
+        return -open_loop_crossover(omega, c * L) / omega[-1] if c > 0 else 1.0
 
     x0 = np.log([spec0.f_N1_hz, spec0.Q_11, spec0.Q_12])
     # a local retuning: notch frequency within +-box_frequency, Q factors within +-box_q
