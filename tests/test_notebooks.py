@@ -59,3 +59,10 @@ def test_custom_parameters_run(tmp_path):
     rows = {r.quantity: r.value for r in ex.read_results(tmp_path / "results" / "cglp_hosidf.csv")
             if r.artefact == "design"}
     assert rows["phi_l"] == 12.0 and rows["omega_f"] > 220.0
+
+
+def test_runner_cli_refuses_unknown_parameter(capsys):
+    from resetlab.runner import main
+
+    assert main(["cglp_hosidf", "-p", "qiuck", "True"]) == 2
+    assert "defines no parameter ['qiuck']" in capsys.readouterr().err
