@@ -11,15 +11,18 @@ from resetlab.units import db_to_mag, deg_to_rad, hz_to_rad, mag_to_db, rad_to_d
 W = hz_to_rad(np.geomspace(10, 5000, 1500))
 
 
-def test_max_admissible_gain_is_on_a_bound():
+@pytest.mark.parametrize("pm_deg, gm_db", [(60.0, 6.0), (30.0, 6.0), (60.0, 9.0)])
+def test_max_admissible_gain_is_on_a_bound(pm_deg, gm_db):
+    """Checked against metrics.response_characteristics, an independent evaluation."""
     L = rl.paper_case(1).open_loop(W)
-    c = max_admissible_gain(W, L, deg_to_rad(60), db_to_mag(6))
+    pm, gm = deg_to_rad(pm_deg), db_to_mag(gm_db)
+    c = max_admissible_gain(W, L, pm, gm)
     ch = response_characteristics(W, c * L, c * L / (1 + c * L))
-    assert ch.phase_margin >= deg_to_rad(60) - 1e-9 and ch.gain_margin >= db_to_mag(6) - 1e-9
+    assert ch.phase_margin >= pm - 1e-9 and ch.gain_margin >= gm - 1e-9
     # one part in a million more gain breaks one of the bounds: the answer sits on it
     c2 = c * (1 + 1e-6)
     ch2 = response_characteristics(W, c2 * L, c2 * L / (1 + c2 * L))
-    assert ch2.phase_margin < deg_to_rad(60) or ch2.gain_margin < db_to_mag(6)
+    assert ch2.phase_margin < pm or ch2.gain_margin < gm
 
 
 @pytest.mark.parametrize("k", [1, 4])

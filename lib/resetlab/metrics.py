@@ -14,7 +14,8 @@ from ._validate import as_frequencies, positive_scalar
 from .units import db_to_mag, mag_to_db
 
 __all__ = ["rms", "sign_changes", "count_sign_changes", "first_crossing", "fourier_coefficient",
-           "ResponseCharacteristics", "open_loop_crossover", "response_characteristics"]
+           "ResponseCharacteristics", "open_loop_crossover", "phase_crossovers",
+           "response_characteristics"]
 
 
 def rms(x: ArrayLike) -> float:
@@ -117,7 +118,7 @@ def _interp_crossing(x: NDArray, v: NDArray, level: float, after: float = -np.in
     return None
 
 
-def _phase_crossovers(x: NDArray, ph: NDArray, after: float) -> list[float]:
+def phase_crossovers(x: NDArray, ph: NDArray, after: float) -> list[float]:
     """Every ``x`` above ``after`` where the unwrapped phase passes an odd multiple of pi."""
     q = np.floor((ph + np.pi) / (2.0 * np.pi))  # changes where ph passes -pi + 2 pi k
     out = []
@@ -191,7 +192,7 @@ def response_characteristics(omega: ArrayLike, L: ArrayLike, T: ArrayLike,
     xb = np.log(open_loop_crossover(w, L))
     pm = np.pi + float(np.interp(xb, x, ph))
     xpc, gm = None, np.inf
-    for xc in _phase_crossovers(x, ph, xb):  # the smallest margin counts (as DualLoop.margins)
+    for xc in phase_crossovers(x, ph, xb):  # the smallest margin counts (as DualLoop.margins)
         g = float(db_to_mag(-np.interp(xc, x, mag)))
         if g < gm:
             xpc, gm = xc, g

@@ -25,7 +25,7 @@ from scipy.optimize import minimize
 
 from .cases import TrackingSpec, case_cglp, case_loop_blocks, case_spec, tracking_controller
 from .loop import DualLoop, LoopMargins
-from .metrics import open_loop_crossover, response_characteristics
+from .metrics import open_loop_crossover, phase_crossovers
 from .units import db_to_mag, deg_to_rad
 
 __all__ = ["TuningResult", "max_admissible_gain", "tune_case"]
@@ -49,20 +49,33 @@ def max_admissible_gain(omega: NDArray, L: NDArray, pm_min: float, gm_min: float
     a second crossover near a mode the margins no longer describe stability.
 
     ``L`` is the open loop sampled on the increasing grid ``omega`` [rad/s]. The
-    margins of ``c L`` come from :func:`resetlab.metrics.response_characteristics`;
-    ``c`` is the largest admissible gain of a 12 %-step scan of
-    ``[1/c_max, c_max]``, refined by bisection towards the next, inadmissible one.
-    Returns 0 if no gain on the scan is admissible.
+    margins of ``c L`` follow the definitions and the interpolation of
+    :func:`resetlab.metrics.response_characteristics` (log|L| and the unwrapped
+    phase linear in log-frequency), evaluated for many ``c`` from one pass over
+    ``L``: scaling moves only the level at which ``log|L|`` is cut. ``c`` is the
+    largest admissible gain of a 12 %-step scan of ``[1/c_max, c_max]``, refined
+    by bisection towards the next, inadmissible one. Returns 0 if no gain on the
+    scan is admissible.
     """
-    mag = np.abs(L)
+    x = np.log(np.asarray(omega, dtype=float))
+    lm = np.log(np.abs(L))
+    ph = np.unwrap(np.angle(L))
+    pcs = np.array(phase_crossovers(x, ph, -np.inf))  # independent of c
+    lm_pc = np.interp(pcs, x, lm) if pcs.size else pcs
+    tail_max = np.maximum.accumulate(lm[::-1])[::-1]  # max of log|L| from each sample on
 
     def admissible(c: float) -> bool:
-        try:
-            ch = response_characteristics(omega, c * L, c * L / (1.0 + c * L))
-        except ValueError:  # no crossover on the grid
+        d = lm + np.log(c)
+        down = np.flatnonzero((d[:-1] >= 0) & (d[1:] < 0))
+        if down.size == 0:
             return False
-        single = not np.any(c * mag[omega > ch.omega_b] >= 1.0)
-        return bool(single and ch.phase_margin >= pm_min and ch.gain_margin >= gm_min)
+        i = int(down[0])
+        xb = x[i] - d[i] * (x[i + 1] - x[i]) / (d[i + 1] - d[i])
+        if tail_max[i + 1] + np.log(c) >= 0:  # a second 0 dB crossing above omega_b
+            return False
+        above = pcs > xb
+        gm = np.exp(-(lm_pc[above].max() + np.log(c))) if np.any(above) else np.inf  # smallest
+        return bool(np.pi + np.interp(xb, x, ph) >= pm_min and gm >= gm_min)
 
     scan = np.geomspace(1.0 / c_max, c_max, 161)  # 12 % steps
     ok = np.flatnonzero([admissible(c) for c in scan])
