@@ -249,18 +249,21 @@ def _residuals(x, ev: _Evaluator, targets: dict) -> NDArray:
     return np.concatenate([r, _prior_residuals(x), [hinge]])
 
 
-def _starts(n_starts: int, seed: int, start: ModalPlant | None, ev: _Evaluator) -> list:
-    """The given (or default) start, then random starts in the bounds with K put on Case 1."""
+def _starts(n_starts: int, seed: int, start: ModalPlant | None, ev: _Evaluator,
+            omega_b1: float) -> list:
+    """The given (or default) start, then random starts in the bounds with K put on Case 1.
+
+    ``omega_b1`` is Case 1's target crossover [rad/s].
+    """
     rng = np.random.default_rng(seed)
     first = _vector(start or default_start())
     out = [first]
-    target = hz_to_rad(270.4)
-    i_b = np.argmin(np.abs(ev.w - target))
+    i_b = np.argmin(np.abs(ev.w - omega_b1))
     while len(out) < n_starts:
         x = _LOWER + (_UPPER - _LOWER) * rng.uniform(0.05, 0.95, _LOWER.size)
-        g = ev.chain[1][i_b] * _plant(x)(1j * ev.w[i_b])
-        gk = g / (1.0 + _plant(x)(1j * ev.w[i_b]) / np.exp(x[0]) * ev.allpass[i_b])
-        x[0] -= np.log(abs(gk))  # L_1 is proportional to K: put Case 1's crossover near 270 Hz
+        g = _plant(x)(1j * ev.w[i_b])
+        l1 = ev.chain[1][i_b] * g / (1.0 + g / np.exp(x[0]) * ev.allpass[i_b])
+        x[0] -= np.log(abs(l1))  # L_1 is proportional to K: put Case 1's crossover on target
         if _LOWER[0] < x[0] < _UPPER[0]:
             out.append(x)
     return out
@@ -303,7 +306,7 @@ def calibrate_plant(start: ModalPlant | None = None, n_starts: int = 6, max_nfev
     ev = _Evaluator(start or default_start())
     targets = table_vi_targets()
     fits = []
-    for x0 in _starts(n_starts, seed, start, ev):
+    for x0 in _starts(n_starts, seed, start, ev, hz_to_rad(targets["omega_b", 1][0])):
         sol = least_squares(_residuals, np.clip(x0, _LOWER + 1e-9, _UPPER - 1e-9),
                             args=(ev, targets), bounds=(_LOWER, _UPPER), method="trf",
                             diff_step=1e-4, x_scale="jac", max_nfev=max_nfev, xtol=1e-8,

@@ -192,8 +192,10 @@ def case_loop_blocks(k: int, plant) -> dict:
     from .lti import frequency_response, nrc, nrc_gain
 
     spec = case_spec(k)
-    g0 = float(np.real(frequency_response(plant, np.array([1e-9]))[0])) \
-        if not hasattr(plant, "dc_gain") else float(plant.dc_gain)
+    if hasattr(plant, "dc_gain"):  # a plant object of resetlab.plant
+        g0 = float(plant.dc_gain)
+    else:  # any LTI (or data reaching down to ~0 rad/s)
+        g0 = float(np.real(frequency_response(plant, np.array([1e-9]))[0]))
     damping = nrc(nrc_gain(g0, NRC_GAMMA), NRC_N * hz_to_rad(F_FIRST_RESONANCE_HZ))
     c_t = tracking_controller(spec.tracking)
     cg = case_cglp(k)

@@ -206,7 +206,7 @@ class DualLoop:
                              "rad/s; widen the grid")
         pm = np.pi + float(np.angle(self.open_loop(np.array([wb]), 1)[0]))
         # phase crossovers: Im L_1 = 0 with Re L_1 < 0 above omega_b; the smallest margin counts
-        im = lambda x: np.imag(self.open_loop(x, 1)) / np.abs(self.open_loop(x, 1))  # noqa: E731
+        im = lambda x: np.sin(np.angle(self.open_loop(x, 1)))  # Im L/|L|  # noqa: E731
         grid = w[w > wb]
         wpc, gm = np.nan, np.inf
         while grid.size > 1:
@@ -263,35 +263,35 @@ class DualLoop:
             g_wz = 1.0 / (1.0 + p_ct * d_r)
             return g_wz, -p_ct * g_wz  # G_wz (= G_wy), G_uz (= G_uy)
 
+        if part is None:  # linear loop: R = 1, no harmonics
+            rows = [self._s1(w)] + [np.zeros_like(w, dtype=complex)] * (orders.size - 1)
+            return self._pseudo_result(w, orders, np.vstack(rows), samples_per_period)
         g_wz, g_uz = blocks(w)
-        h1 = (np.zeros_like(w, dtype=complex) if part is None
-              else hosidf(part, w, 1, self.shaping))
-        if part is None:  # linear loop: R = 1 is all feedthrough
-            g_wz, g_uz = 1.0 / (1.0 + self._linear_chain(w)), 0.0 * g_wz
+        h1 = hosidf(part, w, 1, self.shaping)
         s1_wy = g_wz / (1.0 - g_uz * h1)
         rows = [g_wz + g_uz * h1 * s1_wy]
         for n in orders[1:]:
-            if part is None:
-                rows.append(np.zeros_like(w, dtype=complex))
-                continue
             gn_wz, gn_uz = blocks(n * w)
             r0 = frequency_response(part.base_linear, n * w)
             psi = (hosidf(part, w, int(n), self.shaping) * s1_wy
                    * np.exp(1j * (n - 1) * np.angle(s1_wy)) / (1.0 - gn_uz * r0))
             rows.append(gn_uz * psi)
-        S = np.vstack(rows)
+        return self._pseudo_result(w, orders, np.vstack(rows), samples_per_period)
+
+    def _pseudo_result(self, w: NDArray, orders: NDArray, S: NDArray, samples: int
+                       ) -> PseudoSensitivity:
+        """Peak error, trigger zero crossings and sigma_2 from the error harmonics ``S``."""
         sigma2 = (np.sqrt(np.sum(np.abs(S) ** 2, axis=0)) - np.abs(S[0])) / np.abs(S[0])
-        phase = 2 * np.pi * np.arange(samples_per_period) / samples_per_period
-        basis = np.sin(orders[:, None, None] * phase[None, None, :]
-                       + np.angle(S)[:, :, None])  # (harm, omega, t)
-        e_t = np.sum(np.abs(S)[:, :, None] * basis, axis=0)
+        phase = 2 * np.pi * np.arange(samples) / samples
+
+        def over_period(c: NDArray) -> NDArray:  # sum_n |c_n| sin(n theta + angle c_n)
+            return np.sum(np.abs(c)[:, :, None] * np.sin(orders[:, None, None] * phase
+                                                         + np.angle(c)[:, :, None]), axis=0)
+
         c_s = (np.ones((orders.size, w.size)) if self.shaping is None
                else np.vstack([frequency_response(self.shaping, n * w) for n in orders]))
-        q = c_s * S
-        q_t = np.sum(np.abs(q)[:, :, None] * np.sin(orders[:, None, None] * phase[None, None, :]
-                                                      + np.angle(q)[:, :, None]), axis=0)
-        n_r = np.array([count_sign_changes(row, periodic=True) for row in q_t])
-        return PseudoSensitivity(w, orders, S, np.max(np.abs(e_t), axis=1), n_r, sigma2)
+        n_r = np.array([count_sign_changes(row, periodic=True) for row in over_period(c_s * S)])
+        return PseudoSensitivity(w, orders, S, np.max(np.abs(over_period(S)), axis=1), n_r, sigma2)
 
     # -- stability ------------------------------------------------------------------------
     def base_linear_closed_loop(self) -> ct.StateSpace:

@@ -45,9 +45,7 @@ def frequency_response(sys: object, omega: ArrayLike) -> NDArray[np.complex128]:
         from .plant import frd_response  # measured data: interpolation with range check
 
         return frd_response(sys, w)
-    if isinstance(sys, ct.LTI):
-        return np.asarray(sys(1j * w), dtype=complex).reshape(w.shape)
-    if callable(sys):
+    if callable(sys):  # python-control LTI objects and plant objects alike
         return np.asarray(sys(1j * w), dtype=complex).reshape(w.shape)
     raise TypeError(f"sys must be a python-control LTI or callable; got {type(sys).__name__}")
 

@@ -88,7 +88,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import expm, matrix_balance
 
-from ._validate import as_frequencies, describe, finite_scalar, positive_scalar, siso_lti
+from ._validate import (
+    as_frequencies,
+    describe,
+    finite_scalar,
+    harmonic_order,
+    positive_scalar,
+    siso_lti,
+)
 from .cases import SAMPLE_TIME
 from .loop import DualLoop
 from .metrics import fourier_coefficient
@@ -889,11 +896,10 @@ def harmonic(result: SimulationResult, omega: float, n: int = 1, signal: str = "
     if signal not in ("r", "e", "e_s", "u", "u_r", "y"):
         raise ValueError(f"signal must be one of 'r', 'e', 'e_s', 'u', 'u_r', 'y'; "
                          f"got {describe(signal)}")
-    if isinstance(n, bool) or not isinstance(n, numbers.Integral) or n < 1:
-        raise ValueError(f"n must be a positive integer harmonic order; got {describe(n)}")
+    n = harmonic_order(n)
     window, _ = _steady_window(result, omega, settle_periods)
     x = getattr(result, signal)[window]
-    return fourier_coefficient(x, result.t[window], float(omega), int(n))
+    return fourier_coefficient(x, result.t[window], float(omega), n)
 
 
 def resets_per_period(result: SimulationResult, omega: float, settle_periods: float = 5) -> float:

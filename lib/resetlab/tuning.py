@@ -25,8 +25,9 @@ from scipy.optimize import minimize
 
 from .cases import TrackingSpec, case_cglp, case_loop_blocks, case_spec, tracking_controller
 from .loop import DualLoop, LoopMargins
+from .lti import frequency_response, notch
 from .metrics import open_loop_crossover, phase_crossovers
-from .units import db_to_mag, deg_to_rad
+from .units import db_to_mag, deg_to_rad, hz_to_rad
 
 __all__ = ["TuningResult", "max_admissible_gain", "tune_case"]
 
@@ -93,6 +94,11 @@ def max_admissible_gain(omega: NDArray, L: NDArray, pm_min: float, gm_min: float
     return float(lo)
 
 
+def _n1(spec: TrackingSpec, omega: NDArray) -> NDArray:
+    """Response of the first notch ``N_1`` of ``spec`` (Eq. 15)."""
+    return frequency_response(notch(hz_to_rad(spec.f_N1_hz), spec.Q_11, spec.Q_12), omega)
+
+
 def _loop(k: int, plant, spec: TrackingSpec) -> DualLoop:
     """Case ``k`` around ``plant`` with the tracking controller ``spec``."""
     blocks = case_loop_blocks(k, plant)
@@ -132,8 +138,11 @@ def tune_case(k: int, plant, omega: NDArray, pm_min_deg: float = 60.0, gm_min_db
         f, q1, q2 = np.exp(x)
         return replace(spec0, f_N1_hz=float(f), Q_11=float(q1), Q_12=float(q2))
 
+    # only N_1 and k_p change in the search: L_1 = (L_1 of the start)/(k_p N_1 of the start) N_1
+    fixed = _loop(k, plant, replace(spec0, k_p=1.0)).open_loop(omega, 1) / _n1(spec0, omega)
+
     def unit_loop(s: TrackingSpec) -> NDArray:
-        return _loop(k, plant, replace(s, k_p=1.0)).open_loop(omega, 1)
+        return fixed * _n1(s, omega)
 
     def cost(x) -> float:
         L = unit_loop(spec_of(x))
