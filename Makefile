@@ -18,8 +18,9 @@ export JUPYTER_PLATFORM_DIRS := 1
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
 
 STEMS := $(basename $(notdir $(wildcard $(ROOT)/notebooks/*.ipynb)))
-# The library's worked examples: not the paper's, so compared apart and left out of the report.
-EXAMPLE_STEMS := toolbox_example design
+# Beyond the paper (the worked example, the automatic design, the controller benchmark): compared
+# apart and not counted in the report's summary (the report shows the scorecard on its own).
+EXAMPLE_STEMS := toolbox_example design scorecard
 PAPER_STEMS := $(filter-out $(EXAMPLE_STEMS),$(STEMS))
 EXECUTED := $(foreach s,$(STEMS),$(BUILD)/notebooks/$(s).ipynb)
 # What a notebook reads of the library: every module but the report and the comparison CLI,
@@ -53,6 +54,13 @@ $(BUILD)/notebooks/sensitivity.ipynb: $(BUILD)/notebooks/open_loop.ipynb
 # design scores Case 8 with the tracking notebook's calibration, which reads expected/tracking.csv.
 $(BUILD)/notebooks/design.ipynb: $(ROOT)/expected/tracking.csv
 
+# scorecard scores Case 8 (design's results/design_case8.json) with the same calibration, and
+# checks its cards of Cases 1-7 against the results of the notebooks that compute the same
+# measures, and Case 8's against design's results/design.csv.
+$(BUILD)/notebooks/scorecard.ipynb: $(ROOT)/expected/tracking.csv $(BUILD)/notebooks/design.ipynb \
+  $(BUILD)/notebooks/open_loop.ipynb $(BUILD)/notebooks/closed_loop.ipynb \
+  $(BUILD)/notebooks/tracking.ipynb $(BUILD)/notebooks/multiple_reset.ipynb
+
 # `make nb-<stem>` rebuilds one notebook (and what it makes) if it is out of date.
 nb-%: $(BUILD)/notebooks/%.ipynb ;
 
@@ -61,7 +69,8 @@ compare: $(EXECUTED) | $(STAMP)
 	$(PY) -m resetlab.paper.compare --build $(BUILD) $(PAPER_STEMS)
 
 # The reproduction report, build/report/index.html (open it from the file system): every table
-# and figure of the paper beside ours, the executed notebooks rendered to HTML beside it.
+# and figure of the paper beside ours, then the scorecard beyond the paper (not counted in its
+# summary), the executed notebooks rendered to HTML beside it.
 # Rebuilt every time (its header gives the commit and the date); it fails, naming what is
 # missing, when a notebook's results, executed copy or figure is not there.
 report: $(EXECUTED) | $(STAMP)

@@ -108,6 +108,23 @@ def test_kernel(benchmark, setup):
     assert np.all(np.isfinite(res.y)) and res.reset_indices.size > 0
 
 
+def test_kernel_hysteresis(benchmark, setup):
+    """The kernel with a 64-play Prandtl-Ishlinskii operator between u and the plant (the
+    tracking experiment's actuator): the slot's cost against the plain kernel's run."""
+    dl, _, rates, notes = setup
+    r = 0.2 * _reference(STEPS)
+    op = rl.PrandtlIshlinskii.uniform(0.2 / 0.5233, 0.0274, 64)
+    rl.simulate(dl, r[:1000], DT, input_nonlinearity=op)  # compiled before timing
+    res = benchmark.pedantic(rl.simulate, args=(dl, r, DT),
+                             kwargs={"input_nonlinearity": op}, rounds=5, iterations=1)
+    rate = rates["kernel with 64-play hysteresis, 1 run"] = r.size / benchmark.stats.stats.min
+    k = rates.get("kernel, 1 run (1 core)")
+    if k:
+        notes.append(f"the hysteresis slot: {k / rate:.2f} x the plain kernel's time per step")
+    np.testing.assert_allclose(res.u_p, op.apply(np.asarray(res.u)), rtol=0,
+                               atol=1e-12 * np.abs(res.u_p).max())
+
+
 def test_c_reference(benchmark, setup):
     """The hand-written C step (sizes fixed at compile time, -O3 -march=native): the yardstick."""
     dl, _, rates, notes = setup

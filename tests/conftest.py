@@ -53,3 +53,18 @@ def omega_grid():
 def table_ii_case(request):
     """(case number, its CgLp) for the four Table II designs."""
     return request.param, case_cglp(request.param)
+
+
+@pytest.fixture(scope="session")
+def notebook_prerequisites() -> dict[str, list[str]]:
+    """The Makefile's notebook-on-notebook prerequisites: ``{stem: [stems whose executed
+    notebook its stamp depends on]}`` (``$(BUILD)/notebooks/<stem>.ipynb: ...`` lines)."""
+    import re
+
+    from resetlab.paper.results import find_root
+
+    text = (find_root() / "Makefile").read_text().replace("\\\n", " ")
+    out: dict[str, list[str]] = {}
+    for stem, deps in re.findall(r"^\$\(BUILD\)/notebooks/(\w+)\.ipynb:(.*)$", text, re.M):
+        out.setdefault(stem, []).extend(re.findall(r"\$\(BUILD\)/notebooks/(\w+)\.ipynb", deps))
+    return out

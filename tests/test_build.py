@@ -123,8 +123,22 @@ def test_each_notebook_reads_only_its_declared_inputs():
         assert "expected/" not in code and "open(" not in code, stem
     makefile = (ROOT / "Makefile").read_text()
     assert "$(ROOT)/notebooks/%.ipynb $(ROOT)/expected/%.csv $(LIB)" in makefile
-    # the one cross-notebook input: sensitivity reads open_loop's tuned controllers
+    # the cross-notebook inputs: sensitivity reads open_loop's tuned controllers; scorecard
+    # scores design's Case 8 and compares with the results of the notebooks it measures as
     assert "$(BUILD)/notebooks/sensitivity.ipynb: $(BUILD)/notebooks/open_loop.ipynb" in makefile
+
+
+def test_the_scorecard_stamp_follows_what_it_reads(notebook_prerequisites):
+    """The scorecard notebook reads design's Case 8 and results, and the results of open_loop,
+    closed_loop, tracking and multiple_reset (resetlab.paper.scorecard.AGREEMENT_SOURCES),
+    all from its output folder: each executed notebook is a prerequisite of its stamp."""
+    from resetlab.paper.scorecard import AGREEMENT_SOURCES
+
+    assert set(notebook_prerequisites["scorecard"]) == {"design", *AGREEMENT_SOURCES}
+    nb = nbformat.read(ROOT / "notebooks" / "scorecard.ipynb", as_version=4)
+    code = "\n".join(c.source for c in nb.cells if c.cell_type == "code")
+    for call in ("check_inputs(", "agreement_rows(", "default_spec_rows(", "resolve_spec("):
+        assert call in code
 
 
 def test_editing_an_input_makes_its_notebook_out_of_date(tmp_path):
@@ -160,8 +174,11 @@ def test_editing_an_input_makes_its_notebook_out_of_date(tmp_path):
         return set(re.findall(r"resetlab\.paper\.runner (\w+)", out))
 
     assert stale("expected/cglp_hosidf.csv") == {"cglp_hosidf"}
-    assert stale("expected/open_loop.csv") == {"open_loop", "sensitivity"}
-    assert stale("notebooks/tracking.ipynb") == {"tracking"}
+    assert stale("expected/open_loop.csv") == {"open_loop", "sensitivity", "scorecard"}
+    assert stale("notebooks/tracking.ipynb") == {"tracking", "scorecard"}
+    assert stale("notebooks/design.ipynb") == {"design", "scorecard"}
+    assert stale("expected/tracking.csv") == {"tracking", "design", "scorecard"}
+    assert stale("expected/scorecard.csv") == {"scorecard"}
     assert stale("lib/resetlab/hosidf.py") == set(STEMS)
     assert stale("lib/resetlab/paper/data/plant_p621.json") == set(STEMS)
     assert stale("lib/resetlab/paper/report.py") == set()  # runs after the notebooks

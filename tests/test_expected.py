@@ -71,7 +71,7 @@ def test_kinds_of_every_row():
     for rows in _all_rows().values():
         for r in rows:
             kinds[r.kind] = kinds.get(r.kind, 0) + 1
-    assert kinds == {"reproduced": 158, "input": 93, "known deviation": 67}
+    assert kinds == {"reproduced": 170, "input": 93, "known deviation": 55}
 
 
 def test_classification_of_inputs():
@@ -252,8 +252,8 @@ def test_cli_passes_on_perfect_results(tmp_path, capsys):
         ex.write_results(stem, _perfect_results(rows), tmp_path)
     assert ex.main(["--build", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert ("158 of 158 published results reproduced within tolerance; 93 of 93 design inputs "
-            "transcribed; 67 of 67 known deviations unchanged") in out
+    assert ("170 of 170 published results reproduced within tolerance; 93 of 93 design inputs "
+            "transcribed; 55 of 55 known deviations unchanged") in out
 
 
 @pytest.fixture(scope="module")

@@ -1,6 +1,8 @@
 """Notebook rules, parameter checks, and every notebook executed with quick=True."""
 
 import json
+import shutil
+from importlib import resources
 
 import nbformat
 import pytest
@@ -8,6 +10,7 @@ import pytest
 from resetlab.paper import results as ex
 from resetlab.paper.results import find_root
 from resetlab.paper.runner import (
+    NotebookFailed,
     ParameterError,
     check_parameters,
     declared_parameters,
@@ -16,6 +19,26 @@ from resetlab.paper.runner import (
 
 NOTEBOOKS = sorted((find_root() / "notebooks").glob("*.ipynb"))
 STEMS = [p.stem for p in NOTEBOOKS]
+#: Notebooks that read other notebooks' results from their output folder and cannot run
+#: without them; what they read is the Makefile's prerequisites of their stamps.
+NEEDS_INPUTS = ("scorecard",)
+
+
+@pytest.fixture(scope="module")
+def inputs(tmp_path_factory, notebook_prerequisites):
+    """``inputs(stem)``: a folder holding the quick outputs of the notebooks ``stem`` reads
+    (its Makefile prerequisites), each run once."""
+    made: dict[str, object] = {}
+
+    def get(stem):
+        if stem not in made:
+            out = tmp_path_factory.mktemp(f"{stem}-inputs")
+            for pre in notebook_prerequisites[stem]:
+                run_notebook(pre, {"quick": True}, out)
+            made[stem] = out
+        return made[stem]
+
+    return get
 
 
 def test_there_are_notebooks():
@@ -49,7 +72,9 @@ def test_unknown_parameter_is_refused():
 
 @pytest.mark.notebook
 @pytest.mark.parametrize("stem", STEMS)
-def test_notebook_runs_quick_and_reproduces(stem, tmp_path):
+def test_notebook_runs_quick_and_reproduces(stem, tmp_path, request):
+    if stem in NEEDS_INPUTS:
+        shutil.copytree(request.getfixturevalue("inputs")(stem), tmp_path, dirs_exist_ok=True)
     run_notebook(stem, {"quick": True}, tmp_path)
     assert (tmp_path / "notebooks" / f"{stem}.ipynb").is_file()
     assert list((tmp_path / "figures").glob(f"{stem}_*.png"))
@@ -72,3 +97,38 @@ def test_runner_cli_refuses_unknown_parameter(capsys):
 
     assert main(["cglp_hosidf", "-p", "qiuck", "True"]) == 2
     assert "defines no parameter ['qiuck']" in capsys.readouterr().err
+
+
+def test_notebooks_that_need_inputs_declare_them(notebook_prerequisites):
+    assert set(NEEDS_INPUTS) <= set(notebook_prerequisites)
+    assert set(notebook_prerequisites["scorecard"]) == {
+        "design", "open_loop", "closed_loop", "tracking", "multiple_reset"}
+
+
+@pytest.mark.notebook
+def test_scorecard_scores_another_spec(tmp_path, inputs):
+    """A shipped paper spec as spec_path, the other notebooks' results read from inputs_dir:
+    scored beside Cases 1-7 and checked against those notebooks; Case 8's targets are not
+    compared (and not written), and nothing is written into inputs_dir."""
+    spec = resources.files("resetlab.paper") / "data" / "specs" / "case3.json"  # shipped
+    before = sorted(p.name for p in (inputs("scorecard") / "results").iterdir())
+    run_notebook("scorecard", {"quick": True, "spec_path": str(spec),
+                               "inputs_dir": str(inputs("scorecard"))}, tmp_path)
+    assert sorted(p.name for p in (inputs("scorecard") / "results").iterdir()) == before
+    rows = ex.read_results(tmp_path / "results" / "scorecard.csv")
+    assert {r.artefact for r in rows} == {"scorecard vs notebooks"}
+    assert all(r.value == 0.0 for r in rows)
+    with (tmp_path / "results" / "scorecard_cards.csv").open() as fh:
+        cards = {line.split(",", 1)[0] for line in list(fh)[1:]}
+    assert cards == {f"Case {k}" for k in range(1, 8)} | {"Case 3 (case3.json)"}
+    assert (tmp_path / "figures" / "scorecard_cards.png").is_file()
+
+
+@pytest.mark.notebook
+def test_scorecard_names_a_missing_spec(tmp_path):
+    with pytest.raises(NotebookFailed, match=r"FileNotFoundError: spec_path='no/such.json': "
+                                             r"no such file .*no/such.json"):
+        run_notebook("scorecard", {"quick": True, "spec_path": "no/such.json"}, tmp_path)
+    with pytest.raises(NotebookFailed, match=r"spec_path='' \(the default\) scores Case 8 "
+                                             r"from .*design_case8.json"):
+        run_notebook("scorecard", {"quick": True}, tmp_path / "empty")

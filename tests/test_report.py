@@ -1,11 +1,12 @@
 """The reproduction report (resetlab.paper.report), opened in a real browser.
 
-The report is built from the checkout's build/ when it holds the results of every notebook (after
-``make all``), otherwise (or with RESETLAB_REPORT_QUICK=1) from a quick run of every notebook
-into a temporary folder. Headless Chromium (Debian's ``chromium`` and ``chromium-driver``,
-driven by selenium) then checks what a reader would see: every image loaded, one comparison
-cell per row of expected/, every table and figure of the paper present in the paper's order, no
-console error, nothing loaded from the network, every link and anchor resolving, and a print
+The report is built from the checkout's build/ when it holds the results of every notebook it
+shows (after ``make all``; or from the folder RESETLAB_REPORT_BUILD names), otherwise (or with
+RESETLAB_REPORT_QUICK=1) from a quick run of those notebooks into a temporary folder. Headless
+Chromium (Debian's ``chromium`` and ``chromium-driver``, driven by selenium) then checks what a
+reader would see: every image loaded, one comparison cell per row of expected/, every table and
+figure of the paper present in the paper's order, the section beyond the paper (the scorecard),
+no console error, nothing loaded from the network, every link and anchor resolving, and a print
 layout that keeps tables and figures within an A4 page. A report with a figure removed fails
 those checks, and a build with a missing result or figure makes the CLI fail.
 
@@ -37,6 +38,9 @@ ROOT = find_root()
 #: The notebooks, in the order make all runs them.
 STEMS = ("plant", "cglp_hosidf", "shaping_filter", "open_loop", "closed_loop", "sensitivity",
          "multiple_reset", "tracking", "virtual_experiment")
+#: Beyond the paper, the report's last section: the scorecard (after the notebooks it reads)
+#: and design (whose Case 8 it scores), rendered too.
+BEYOND = ("design", "scorecard")
 
 #: The paper's tables and figures in the order they appear in it (from its LaTeX source).
 PAPER_ORDER = ("Fig. 1b", "Fig. 3", "Fig. 4", "Table II", "Table III", "Fig. 5", "Fig. 6",
@@ -61,14 +65,15 @@ def _chromium() -> tuple[str | None, str | None]:
     return browser, driver
 
 
-def _expected_keys() -> set[str]:
+def _expected_keys(stems=STEMS) -> set[str]:
     return {f"{stem}|{e.artefact}|{e.case}|{e.quantity}"
-            for stem in STEMS for e in load_expected(stem)}
+            for stem in stems for e in load_expected(stem)}
 
 
 def _complete(build: Path) -> bool:
     return all((build / "results" / f"{s}.csv").is_file()
-               and (build / "notebooks" / f"{s}.ipynb").is_file() for s in STEMS)
+               and (build / "notebooks" / f"{s}.ipynb").is_file() for s in STEMS + BEYOND) \
+        and (build / "results" / "scorecard_cards.csv").is_file()
 
 
 def _png_size(data: bytes) -> tuple[int, int]:
@@ -79,15 +84,16 @@ def _png_size(data: bytes) -> tuple[int, int]:
 
 @pytest.fixture(scope="module")
 def build(tmp_path_factory) -> Path:
-    """The checkout's build/ if it holds every notebook's results, else a quick run of all
-    (``RESETLAB_REPORT_QUICK=1`` forces the quick run, as on a fresh clone)."""
-    here = ROOT / "build"
+    """The checkout's build/ (or ``$RESETLAB_REPORT_BUILD``) if it holds every shown
+    notebook's results, else a quick run of all (``RESETLAB_REPORT_QUICK=1`` forces the quick
+    run, as on a fresh clone)."""
+    here = Path(os.environ.get("RESETLAB_REPORT_BUILD") or ROOT / "build")
     if _complete(here) and not os.environ.get("RESETLAB_REPORT_QUICK"):
         return here
     from resetlab.paper.runner import run_notebook
 
     out = tmp_path_factory.mktemp("quick-build")
-    for stem in STEMS:
+    for stem in STEMS + BEYOND:
         run_notebook(stem, {"quick": True}, out)
     return out
 
@@ -201,12 +207,19 @@ return Array.from(document.querySelectorAll('[data-artefact]')).map(e => ({
 def test_report_reads_right_in_the_browser(report, browser):
     _screen(browser)
     assert page_problems(browser, report) == []
-    # one comparison cell per row of expected/, each row once
+    # one comparison cell per row of expected/, each row once: the paper's in its sections,
+    # the scorecard's own targets in the section beyond the paper
     cells = browser.execute_script(
-        "return Array.from(document.querySelectorAll('[data-comparison]'))"
-        ".map(e => e.dataset.comparison)")
+        "return Array.from(document.querySelectorAll('main > .paper-section:not(.beyond) "
+        "[data-comparison]')).map(e => e.dataset.comparison)")
     assert len(cells) == len(_expected_keys()) == sum(len(load_expected(s)) for s in STEMS)
     assert set(cells) == _expected_keys()
+    beyond = browser.execute_script(
+        "return Array.from(document.querySelectorAll('#beyond-the-paper [data-comparison]'))"
+        ".map(e => e.dataset.comparison)")
+    assert sorted(beyond) == sorted(_expected_keys(("scorecard",)))
+    assert browser.execute_script(
+        "return document.querySelectorAll('[data-comparison]').length") == len(cells) + len(beyond)
     # every table and figure of the paper, in the paper's order, figures with our images and
     # tables with their cells
     arts = _artefacts(browser)
@@ -242,11 +255,88 @@ def test_report_reads_right_in_the_browser(report, browser):
         (ROOT / "docs" / "report.png").write_bytes(png)
 
 
+def _cards(build: Path) -> dict[str, dict[str, tuple[float, str]]]:
+    import csv
+
+    out: dict[str, dict[str, tuple[float, str]]] = {}
+    with (build / "results" / "scorecard_cards.csv").open(newline="") as fh:
+        for r in csv.DictReader(fh):
+            out.setdefault(r["controller"], {})[r["quantity"]] = (float(r["value"]), r["unit"])
+    return out
+
+
+@pytest.mark.notebook
+def test_the_scorecard_section_reads_right(report, browser):
+    """Beyond the paper, after its sections: the cards of Cases 1-7 and the controller in
+    tables with the units in the column names, the figure loaded, the scorecard notebook's
+    targets with their verdicts, and its rendered notebook linked."""
+    _screen(browser)
+    browser.get((report / "index.html").resolve().as_uri())
+    sections = browser.execute_script(
+        "return Array.from(document.querySelectorAll('main > section[data-section]'))"
+        ".map(e => e.dataset.section)")
+    assert sections[-1] == "beyond" and sections.count("beyond") == 1
+    heading = browser.execute_script(
+        "return document.querySelector('#beyond-the-paper h2').textContent")
+    assert "Beyond the paper" in heading and "controller benchmark" in heading
+    cards = _cards(report.parent)
+    names = list(cards)
+    assert names[:7] == [f"Case {k}" for k in range(1, 8)] and len(names) == 8
+    tables = browser.execute_script("""
+return Array.from(document.querySelectorAll('#beyond-the-paper table.scorecard')).map(t => ({
+  header: Array.from(t.querySelectorAll('thead th')).map(h => h.textContent),
+  rows: Array.from(t.querySelectorAll('tbody tr')).map(r => [r.dataset.controller,
+    r.classList.contains('controller'),
+    Array.from(r.querySelectorAll('td')).map(d => d.textContent)])}));
+""")
+    assert len(tables) >= 5
+    for t in tables:  # every table: Cases 1-7, then the controller, shaded
+        assert [r[0] for r in t["rows"]] == names
+        assert [r[1] for r in t["rows"]] == [False] * 7 + [True]
+    margins = tables[0]
+    assert margins["header"] == ["controller", "ωb (Hz)", "PM (deg)", "GM (dB)", "ωc (Hz)"]
+    shown = {r[0]: r[2] for r in margins["rows"]}
+    for name in names:  # the cards' values, as the scorecard's table prints them
+        assert shown[name][0] == f"{cards[name]['omega_b'][0]:.1f}"
+        assert shown[name][2] == f"{cards[name]['gm'][0]:.2f}"
+    # the figure, loaded from the report's figures/
+    img = browser.execute_script("""
+const i = document.querySelector('#beyond-the-paper figure img');
+return [i.getAttribute('src'), i.complete && i.naturalWidth > 0];""")
+    assert img == ["figures/scorecard_cards.png", True]
+    # the targets: a grid of the route checks for Cases 1-7, every row's verdict, kind-coloured
+    targets = browser.execute_script("""
+return Array.from(document.querySelectorAll('#beyond-the-paper [data-comparison]')).map(e =>
+  [e.dataset.comparison, e.dataset.verdict, e.classList.contains('kind-reproduced')]);""")
+    keys = _expected_keys(("scorecard",))
+    assert {k for k, _, _ in targets} == keys
+    expected = {f"scorecard|{r.expected.artefact}|{r.expected.case}|{r.expected.quantity}":
+                r.verdict for r in compare_stem("scorecard", report.parent).rows}
+    assert {k: v for k, v, _ in targets} == expected
+    assert all(kind for _, v, kind in targets if v == "pass")
+    header = browser.execute_script(
+        "return Array.from(document.querySelectorAll('#beyond-the-paper table.grid thead th'))"
+        ".map(e => e.textContent)")
+    assert header == [""] + [f"Case {k}" for k in range(1, 8)]
+    links = browser.execute_script(
+        "return Array.from(document.querySelectorAll('#beyond-the-paper a'))"
+        ".map(e => e.getAttribute('href'))")
+    assert "notebooks/scorecard.html" in links and "notebooks/design.html" in links
+    # in the contents and the notebooks' table, apart from the paper's
+    assert browser.execute_script(
+        "return !!document.querySelector('nav.toc a[href=\"#beyond-the-paper\"]')")
+    assert browser.execute_script(
+        "return Array.from(document.querySelectorAll('[data-beyond-notebook]'))"
+        ".map(e => e.dataset.beyondNotebook)") == ["scorecard", "design"]
+    browser.execute_script("document.getElementById('beyond-the-paper').scrollIntoView()")
+    (report / "scorecard_screenshot.png").write_bytes(browser.get_screenshot_as_png())
+
+
 @pytest.mark.notebook
 def test_each_executed_notebook_page_works_offline(report, browser):
     _screen(browser)
     pages = sorted(p.name for p in (report / "notebooks").glob("*.html"))
-    assert pages == sorted(f"{s}.html" for s in STEMS)
+    assert pages == sorted(f"{s}.html" for s in STEMS + BEYOND)  # not toolbox_example
     for name in pages:
         assert page_problems(browser, report, f"notebooks/{name}") == []
         n_images = browser.execute_script("return document.images.length")
@@ -329,24 +419,42 @@ def _cli(build: Path) -> subprocess.CompletedProcess:
 
 
 @pytest.mark.notebook
-@pytest.mark.parametrize("missing", ["results/tracking.csv", "figures/tracking_fig12.png",
-                                     "notebooks/plant.ipynb"])
-def test_a_missing_input_makes_the_cli_fail(build, tmp_path, missing):
+@pytest.mark.parametrize("missing, stem", [
+    ("results/tracking.csv", "tracking"), ("figures/tracking_fig12.png", "tracking"),
+    ("notebooks/plant.ipynb", "plant"),
+    # the section beyond the paper: the scorecard's results, cards, figure and notebook, and
+    # the design notebook rendered beside it
+    ("results/scorecard_cards.csv", "scorecard"), ("results/scorecard.csv", "scorecard"),
+    ("figures/scorecard_cards.png", "scorecard"), ("notebooks/scorecard.ipynb", "scorecard"),
+    ("notebooks/design.ipynb", "design"),
+])
+def test_a_missing_input_makes_the_cli_fail(build, tmp_path, missing, stem):
     copy = _copy_build(build, tmp_path / "build")
     (copy / missing).unlink()
     run = _cli(copy)
     assert run.returncode == 1
     assert "error: cannot build the report" in run.stderr
-    assert missing.split("/")[1] in run.stderr
-    stem = "plant" if "plant" in missing else "tracking"
+    assert f"{stem}: " in run.stderr and missing.split("/")[1] in run.stderr
     assert f"make nb-{stem}" in run.stderr
+    assert not (copy / "report").exists()
+
+
+@pytest.mark.notebook
+def test_a_malformed_scorecard_csv_is_named(build, tmp_path):
+    copy = _copy_build(build, tmp_path / "build")
+    path = copy / "results" / "scorecard_cards.csv"
+    path.write_text(path.read_text().replace(",omega_b,", ",omega_b,x", 1))
+    run = _cli(copy)
+    assert run.returncode == 1
+    assert "scorecard: " in run.stderr and "scorecard_cards.csv:2: value is not a number" \
+        in run.stderr
     assert not (copy / "report").exists()
 
 
 def test_the_cli_names_every_stem_without_results(tmp_path):
     run = _cli(tmp_path)
     assert run.returncode == 1
-    for stem in STEMS:
+    for stem in STEMS + BEYOND:
         assert f"{stem}: no results at" in run.stderr
     assert not (tmp_path / "report").exists()
 
@@ -431,3 +539,16 @@ def test_near_identical_reasons_merge_into_one():
 ])
 def test_claims_go_to_the_section_their_source_names(source, section):
     assert rp._section_of(source) == section
+
+
+def test_the_scorecard_section_follows_the_scorecards_targets():
+    """The section's grid and captions name the artefacts and quantities the scorecard notebook
+    writes (resetlab.paper.scorecard), so that no target falls out of the grid unnoticed."""
+    from resetlab.paper import scorecard
+
+    assert rp.SCORECARD_AGREEMENT.label == scorecard.AGREEMENT
+    assert set(rp._BEYOND_CAPTIONS) == {scorecard.AGREEMENT, scorecard.DEFAULT_SPEC_ARTEFACT}
+    targets = load_expected("scorecard")
+    in_grid = {e.quantity for e in targets if e.artefact == scorecard.AGREEMENT and e.case}
+    assert {q for q, _ in rp._AGREEMENT_ROWS} == in_grid
+    assert {e.case for e in targets if e.quantity in in_grid} == set(range(1, 8))

@@ -30,7 +30,7 @@ from resetlab.paper.scorecard import (
     TABLE_VII_HZ,
     score,
     scorecard_table,
-    tracking_calibration,
+    tracking_stage,
     write_scorecards_csv,
 )
 from resetlab.units import hz_to_rad, mag_to_db, rad_to_deg, rad_to_hz
@@ -151,26 +151,29 @@ def test_resets_as_the_multiple_reset_notebook(quick, loops, k):
 
 
 def test_table_vii_cell_by_another_route(quick, loops):
-    """Case 7 at 100 Hz with tracking_rms (tracking_run and the RMS in one call)."""
+    """Case 7 at 100 Hz with tracking_rms (tracking_run and the RMS in one call) on the
+    stage's parameters and operator."""
     card = quick[7][0]
-    cal = tracking_calibration()
+    st = tracking_stage()
     w = hz_to_rad(100.0)
-    rms = rl.tracking_rms(rl.discretise(loops[7], SAMPLE_TIME), w, cal.amplitude,
+    rms = rl.tracking_rms(rl.discretise(loops[7], SAMPLE_TIME), w, st.amplitude,
                           periods=signals.whole_periods(w, 2, 0.2), settle=0.2,
-                          noise_std=cal.noise_std, seed=20260101)
+                          noise_std=st.noise_std, seed=20260101,
+                          input_nonlinearity=st.hysteresis)
     assert_allclose(card.rms_um[TABLE_VII_HZ.index(100.0)], rms, **EXACT)
 
 
 def test_calibration_meets_the_paper_cells_of_case1(quick):
-    cal = tracking_calibration()
+    st = tracking_stage()
     table = {e.quantity: e.value for e in load_expected("tracking")
              if e.artefact == "Table VII" and e.case == 1}
     card = quick[1][0]
-    # calibrate_amplitude_noise's default rtol (1e-6) on both cells
-    assert_allclose(card.rms_um[TABLE_VII_HZ.index(100.0)], table["rms_error_at_100hz"],
-                    rtol=1e-6)
-    assert_allclose(card.rms_um[TABLE_VII_HZ.index(1.0)], table["rms_error_at_1hz"], rtol=1e-6)
-    assert (card.triangle_amplitude_um, card.noise_std_um) == (cal.amplitude, cal.noise_std)
+    # the calibration's rtol (1e-6) on its three cells
+    for f in (100.0, 20.0, 1.0):
+        assert_allclose(card.rms_um[TABLE_VII_HZ.index(f)], table[f"rms_error_at_{f:g}hz"],
+                        rtol=1e-6)
+    assert (card.triangle_amplitude_um, card.noise_std_um, card.hysteresis_width_ratio) == (
+        st.amplitude, st.noise_std, st.width_ratio)
 
 
 # -- against a full build (full cards) -----------------------------------------------------------
@@ -183,8 +186,9 @@ def test_full_card_equals_the_build(full, k):
     want += [cl["Table VI", k, "omega_c"].value]
     want += [tr["Table VII", k, f"rms_error_at_{f:g}hz"].value for f in TABLE_VII_HZ]
     assert_allclose(got, want, **EXACT)
-    assert_allclose([card.triangle_amplitude_um, card.noise_std_um],
-                    [tr["calibration", 1, q].value for q in ("triangle_amplitude", "noise_std")],
+    assert_allclose([card.triangle_amplitude_um, card.noise_std_um, card.hysteresis_width_ratio],
+                    [tr["calibration", 1, q].value
+                     for q in ("triangle_amplitude", "noise_std", "hysteresis_width_ratio")],
                     **EXACT)
 
 
@@ -350,6 +354,14 @@ def test_figure(quick):
         assert_allclose(first.get_color(), (0.0, 0.4470, 0.7410))  # the paper's Case 1 blue
         assert_allclose(first.get_ydata(), [quick[1][0].omega_b_hz])
         assert fig.axes[1].lines[-1].get_ydata()[0] == 60.0  # the PM bound
+        # the paper's cases as circles (Case 7, shaped, hollow), any other card a diamond
+        markers = [(x.get_marker(), x.get_markerfacecolor()) for x in fig.axes[0].lines[:3]]
+        assert [m for m, _ in markers] == ["o", "o", "D"] and markers[1][1] == "none"
+        # the Table VII panel's legend sits below every curve
+        ax = fig.axes[8]
+        fig.canvas.draw()
+        box = ax.get_legend().get_window_extent().transformed(ax.transData.inverted())
+        assert all(np.min(x.get_ydata()) > box.y1 for x in ax.lines)
     finally:
         plt.close(fig)
 
@@ -417,7 +429,7 @@ def test_command_line_scores_a_file_beside_the_cases(tmp_path, capsys):
     assert scorecard.main([str(spec), "--quick", "--out", str(tmp_path / "out")]) == 0
     out = capsys.readouterr().out
     assert "Case 1" in out and "mine" in out
-    with (tmp_path / "out/results/scorecard.csv").open() as fh:
+    with (tmp_path / "out/results/scorecard_cards.csv").open() as fh:
         rows = list(csv.DictReader(fh))
     assert {r["controller"] for r in rows} == {f"Case {k}" for k in range(1, 8)} | {"mine"}
     mine = {r["quantity"]: r["value"] for r in rows if r["controller"] == "mine"}
@@ -428,3 +440,178 @@ def test_command_line_scores_a_file_beside_the_cases(tmp_path, capsys):
     bad.write_text(spec.read_text().replace('"f_i_hz"', '"f_i_rad"'))
     assert scorecard.main([str(bad), "--quick", "--out", str(tmp_path / "out2")]) == 2
     assert "tracking.f_i_rad: unknown field (did you mean 'f_i_hz'?" in capsys.readouterr().out
+
+
+# -- the scorecard notebook: its controller file and its targets --------------------------------
+def _results_like(out, cards, *, quick=True, shift=None):
+    """The four notebooks' results (and an executed multiple_reset) in ``out``, written with
+    the cards' own values: what the notebooks write when the scorecard measures as they do.
+    ``shift`` moves one value: ``(stem, key, delta)``."""
+    import json
+
+    from resetlab.paper.results import result, write_results
+
+    rows = {"open_loop": [], "closed_loop": [], "tracking": [], "multiple_reset": []}
+    for k in range(1, 8):
+        c = cards[f"Case {k}"]
+        rows["open_loop"] += [result("Table VI", k, "omega_b", c.omega_b_hz, "Hz"),
+                              result("Table VI", k, "pm", c.pm_deg, "deg"),
+                              result("Table VI", k, "gm", c.gm_db, "dB")]
+        rows["closed_loop"].append(result("Table VI", k, "omega_c", c.omega_c_hz, "Hz"))
+        rows["tracking"] += [result("Table VII", k, f"rms_error_at_{f:g}hz", v, "um")
+                             for f, v in zip(TABLE_VII_HZ, c.rms_um, strict=True)]
+        if k >= 4:
+            rows["multiple_reset"] += [
+                result("resets_scan", k, "max_simulated_resets_per_period",
+                       c.simulated_resets_max, "1"),
+                result("resets_scan", k, "max_predicted_resets_per_period",
+                       c.predicted_resets_max, "1"),
+                result("resets_scan", k, "share_agreeing", c.resets_share_agreeing, "1")]
+    c1 = cards["Case 1"]
+    rows["tracking"] += [result("calibration", 1, "triangle_amplitude",
+                                c1.triangle_amplitude_um, "um"),
+                         result("calibration", 1, "noise_std", c1.noise_std_um, "um"),
+                         result("calibration", 1, "hysteresis_width_ratio",
+                                c1.hysteresis_width_ratio, "1")]
+    if shift is not None:
+        stem, key, delta = shift
+        rows[stem] = [result(*r.key, r.value + delta, r.unit) if r.key == key else r
+                      for r in rows[stem]]
+    for stem, rs in rows.items():
+        write_results(stem, rs, out)
+    (out / "notebooks").mkdir(parents=True, exist_ok=True)
+    (out / "notebooks" / "multiple_reset.ipynb").write_text(json.dumps(
+        {"metadata": {"papermill": {"parameters": {"quick": quick, "out_dir": str(out)}}}}))
+    return out
+
+
+@pytest.fixture(scope="module")
+def seven(quick):
+    """Cards named as score_beside_cases names them: Case 7's quick card for every case (the
+    agreement rows only compare each card with what the notebooks wrote for it)."""
+    return {f"Case {k}": quick[7][0] for k in range(1, 8)}
+
+
+def test_agreement_rows_are_zero_where_the_notebooks_agree(tmp_path, seven):
+    out = _results_like(tmp_path, seven)
+    scorecard.check_inputs(out, quick=True, design=False)
+    rows = scorecard.agreement_rows(seven, out)
+    assert {r.artefact for r in rows} == {scorecard.AGREEMENT}
+    # 5 rows per case, 3 reset rows for each of Cases 4-7, the virtual stage's 3
+    assert len(rows) == 7 * 5 + 4 * 3 + 3
+    assert [r.value for r in rows] == [0.0] * len(rows)
+    # and they carry the numbers compared
+    omega_b = next(r for r in rows if (r.case, r.quantity) == (3, "omega_b_difference"))
+    assert f"{seven['Case 3'].omega_b_hz:.4f} Hz" in omega_b.note
+
+
+@pytest.mark.parametrize("shift, quantity, case, value", [
+    (("open_loop", ("Table VI", 2, "pm"), 0.5), "pm_difference", 2, -0.5),
+    (("closed_loop", ("Table VI", 6, "omega_c"), -2.0), "omega_c_difference", 6, 2.0),
+    (("multiple_reset", ("resets_scan", 5, "max_simulated_resets_per_period"), 4.0),
+     "max_simulated_resets_per_period_difference", 5, -4.0),
+])
+def test_agreement_rows_see_a_notebook_that_measures_otherwise(tmp_path, seven, shift,
+                                                               quantity, case, value):
+    rows = scorecard.agreement_rows(seven, _results_like(tmp_path, seven, shift=shift))
+    moved = {(r.case, r.quantity): r.value for r in rows if r.value != 0.0}
+    assert moved == {(case, quantity): pytest.approx(value, rel=1e-12)}
+
+
+def test_agreement_of_table_vii_is_relative_and_names_the_cell(tmp_path, seven):
+    key = ("Table VII", 4, "rms_error_at_50hz")
+    theirs = seven["Case 4"].rms_um[TABLE_VII_HZ.index(50.0)]
+    out = _results_like(tmp_path, seven, shift=("tracking", key, 0.01 * theirs))
+    (row,) = [r for r in scorecard.agreement_rows(seven, out) if r.value != 0.0]
+    assert (row.case, row.quantity, row.unit) == (4, "rms_error_max_relative_difference", "1")
+    assert_allclose(row.value, 1 - 1 / 1.01, rtol=1e-9)  # |card / notebook - 1|
+    assert "at 50 Hz" in row.note
+
+
+def test_agreement_refuses_another_mode_and_missing_inputs(tmp_path, seven):
+    out = _results_like(tmp_path, seven, quick=False)
+    for f in (lambda: scorecard.check_inputs(out, quick=True, design=False),
+              lambda: scorecard.agreement_rows(seven, out)):
+        with pytest.raises(ValueError, match=r"multiple_reset.csv .* quick=False \(its "
+                                             r"20-300 Hz scan has 60 points\)"):
+            f()
+    (out / "results" / "closed_loop.csv").unlink()
+    with pytest.raises(FileNotFoundError, match=r"no results of the closed_loop notebook .*"
+                                                r"make nb-closed_loop"):
+        scorecard.check_inputs(out, quick=False, design=False)
+    with pytest.raises(FileNotFoundError, match="no results of the design notebook"):
+        scorecard.check_inputs(_results_like(tmp_path / "b", seven), quick=True, design=True)
+    with pytest.raises(ValueError, match=r"must hold the paper's .*missing \['Case 7'\]"):
+        scorecard.agreement_rows({k: v for k, v in seven.items() if k != "Case 7"}, out)
+    with pytest.raises(TypeError, match="quick must be a bool"):
+        scorecard.check_inputs(out, quick="yes", design=False)
+
+
+def _design_results(out, card, **moved):
+    from resetlab.paper.results import result, write_results
+
+    values = {"omega_b": card.omega_b_hz, "pm": card.pm_deg, "gm": card.gm_db}
+    units = {"omega_b": "Hz", "pm": "deg", "gm": "dB"}
+    write_results("design", [result("design", 8, q, v + moved.get(q, 0.0), units[q])
+                             for q, v in values.items()], out)
+    return out
+
+
+def test_default_spec_rows_compare_with_the_design_and_check_its_constraints(tmp_path, quick):
+    from dataclasses import replace
+
+    card = quick[7][0]  # Case 7 meets every constraint of the design
+    rows = scorecard.default_spec_rows(card, _design_results(tmp_path, card, omega_b=0.25))
+    got = {r.quantity: r.value for r in rows}
+    assert {r.artefact for r in rows} == {scorecard.DEFAULT_SPEC_ARTEFACT}
+    assert {r.case for r in rows} == {8}
+    assert got == {"omega_b_difference_to_design": -0.25, "pm_difference_to_design": 0.0,
+                   "gm_difference_to_design": 0.0, "pm_at_least_60deg": 1.0,
+                   "gm_at_least_6db": 1.0, "peak_s_er1_at_most_6db": 1.0,
+                   "simulated_resets_at_most_2_per_period": 1.0,
+                   "predicted_resets_at_most_2_per_period": 1.0}
+    # each constraint fails on its own side of the bound (the bound itself holds)
+    for field, value, quantity in (("pm_deg", 59.99, "pm_at_least_60deg"),
+                                   ("gm_db", 5.99, "gm_at_least_6db"),
+                                   ("peak_s_er1_db", 6.01, "peak_s_er1_at_most_6db"),
+                                   ("simulated_resets_max", 6.0,
+                                    "simulated_resets_at_most_2_per_period"),
+                                   ("predicted_resets_max", 4.0,
+                                    "predicted_resets_at_most_2_per_period")):
+        verdicts = {r.quantity: r.value for r in scorecard.default_spec_rows(
+            replace(card, **{field: value}), tmp_path) if r.unit == "verdict"}
+        assert [q for q, v in verdicts.items() if v == 0.0] == [quantity]
+    on_bound = scorecard.default_spec_rows(replace(card, pm_deg=60.0, gm_db=6.0,
+                                                   peak_s_er1_db=6.0), tmp_path)
+    assert all(r.value == 1.0 for r in on_bound if r.unit == "verdict")
+    with pytest.raises(TypeError, match="card must be a Scorecard"):
+        scorecard.default_spec_rows("Case 8", tmp_path)
+
+
+def test_resolve_spec(tmp_path, monkeypatch):
+    out = tmp_path / "out"
+    with pytest.raises(FileNotFoundError, match=r"spec_path='' \(the default\) scores Case 8 "
+                                                r"from .*design_case8.json.*make nb-design"):
+        scorecard.resolve_spec("", out)
+    (out / "results").mkdir(parents=True)
+    (out / "results" / "design_case8.json").write_text("{}")
+    assert scorecard.resolve_spec("", out) == (out / "results" / "design_case8.json").resolve()
+    # an explicit path is taken as given, a relative one from the working directory
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "mine.json").write_text("{}")
+    assert scorecard.resolve_spec("mine.json", out) == (tmp_path / "mine.json").resolve()
+    with pytest.raises(FileNotFoundError, match=r"spec_path='nope.json': no such file .*"
+                                                r"nope.json \(relative to "):
+        scorecard.resolve_spec("nope.json", out)
+    with pytest.raises(TypeError, match="spec_path must be a str"):
+        scorecard.resolve_spec(None, out)
+
+
+def test_the_targets_of_expected_are_the_rows_the_functions_write(tmp_path, seven, quick):
+    """expected/scorecard.csv holds exactly the keys (and units) the two functions write."""
+    out = _design_results(_results_like(tmp_path, seven), quick[7][0])
+    rows = scorecard.agreement_rows(seven, out) + scorecard.default_spec_rows(quick[7][0], out)
+    expected = load_expected("scorecard")
+    assert {e.key: e.unit for e in expected} == {r.key: r.unit for r in rows}
+    default = {e.key for e in expected if e.artefact == scorecard.DEFAULT_SPEC_ARTEFACT}
+    assert all(e.source.startswith("default spec only") for e in expected if e.key in default)

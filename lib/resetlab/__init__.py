@@ -29,8 +29,10 @@ from . import (
     design,
     experiment,
     frf,
+    hysteresis,
     lti,
     margins,
+    noise,
     plant,
     reliability,
     signals,
@@ -57,6 +59,7 @@ from .experiment import (
 )
 from .frf import PlantFit, as_frd, estimate_delay, fit_plant, load_frf, save_frf
 from .hosidf import hosidf, trigger_phase
+from .hysteresis import MajorLoop, PrandtlIshlinskii
 from .loop import DualLoop, PseudoSensitivity, ResetLoop, UnstableLoopError
 from .lti import (
     FractionalLeadLag,
@@ -73,6 +76,7 @@ from .lti import (
     shaping_filter,
 )
 from .margins import LoopMargins, loop_margins, max_admissible_gain
+from .noise import NoiseSpectrum, noise_from_psd
 from .plant import DelayedPlant, ModalPlant, Mode, load_plant, save_plant
 from .reliability import TriggerReliability, trigger_reliability
 from .reset import ResetElement, clegg, gfore, pfore
@@ -101,8 +105,10 @@ __all__ = [
     "design",
     "experiment",
     "frf",
+    "hysteresis",
     "lti",
     "margins",
+    "noise",
     "plant",
     "reliability",
     "signals",
@@ -132,6 +138,8 @@ __all__ = [
     "save_frf",
     "hosidf",
     "trigger_phase",
+    "MajorLoop",
+    "PrandtlIshlinskii",
     "DualLoop",
     "PseudoSensitivity",
     "ResetLoop",
@@ -151,6 +159,8 @@ __all__ = [
     "LoopMargins",
     "loop_margins",
     "max_admissible_gain",
+    "NoiseSpectrum",
+    "noise_from_psd",
     "DelayedPlant",
     "ModalPlant",
     "Mode",

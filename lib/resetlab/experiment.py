@@ -23,6 +23,11 @@ lab does with the real loop:
   and :func:`calibrate_amplitude_noise` for two quantities a publication
   often leaves out (the reference amplitude and the sensor-noise level).
 
+Each of them takes the simulator's stage effects: an actuator hysteresis
+(``input_nonlinearity``, a :class:`resetlab.PrandtlIshlinskii` operator) and, for the
+tracking runs, measurement noise given as samples or a callable (``noise``), besides the
+white noise of ``noise_std``.
+
 Every steady-state window is :func:`resetlab.signals.steady_window`'s (the
 last whole periods of a run). The sample time is the discretised loop's, or
 ``dt`` when continuous loops are given. Units: rad/s, s and the plant's
@@ -35,6 +40,7 @@ import math
 import numbers
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -52,6 +58,9 @@ from .signals import (
 )
 from .sim import DiscreteLoop, SimulationResult, simulate
 from .sim.run import _as_discrete, _common_dt, _noise_source, _simulate_runs
+
+if TYPE_CHECKING:
+    from .hysteresis import PrandtlIshlinskii
 
 __all__ = [
     "MeasuredResponse",
@@ -236,7 +245,8 @@ def _harmonics(res: SimulationResult, omega: float, periods: int) -> tuple:
 def measure_responses(loops: ResetLoop | DiscreteLoop | Sequence[ResetLoop | DiscreteLoop],
                       omega: ArrayLike, *, amplitude: float = 1.0, dt: float | None = None,
                       settle: float = 0.15, settle_periods: int = 2, min_periods: int = 4,
-                      min_window: float = 0.02, noise_std: float = 0.0, seed: int | None = None
+                      min_window: float = 0.02, noise_std: float = 0.0, seed: int | None = None,
+                      input_nonlinearity: PrandtlIshlinskii | None = None
                       ) -> tuple[MeasuredResponse, ...]:
     """Measure ``S_er``, ``T_yr`` and ``L`` of each loop from simulated sine responses.
 
@@ -256,8 +266,8 @@ def measure_responses(loops: ResetLoop | DiscreteLoop | Sequence[ResetLoop | Dis
     omega : array_like, 1-D
         Target frequencies [rad/s], > 0, below Nyquist.
     amplitude : float
-        Reference amplitude [plant output units], > 0 (without noise the
-        loop is homogeneous: the results do not depend on it).
+        Reference amplitude [plant output units], > 0 (without noise and input
+        nonlinearity the loop is homogeneous: the results do not depend on it).
     dt : float, optional
         Sample time [s], > 0: required for continuous loops, else theirs.
     settle : float
@@ -271,6 +281,9 @@ def measure_responses(loops: ResetLoop | DiscreteLoop | Sequence[ResetLoop | Dis
     seed : int, optional
         Seed of the noise: ``numpy.random.default_rng(seed).normal(0, noise_std)`` drawn
         sample after sample, run after run (loops outer, frequencies inner).
+    input_nonlinearity : PrandtlIshlinskii, optional
+        The actuator's hysteresis between ``u`` and the plant (:func:`resetlab.simulate`),
+        each run from its virgin state; the responses then depend on ``amplitude``.
 
     Returns
     -------
@@ -330,14 +343,15 @@ def measure_responses(loops: ResetLoop | DiscreteLoop | Sequence[ResetLoop | Dis
     wc, first = np.unique(wc, return_index=True)  # targets that met on one coherent point
     m, n_win = m[first], n_win[first]
     n_settle = np.ceil(np.maximum(settle, settle_periods * _period(wc)) / dt).astype(int)
-    out = _run_sines(dls, wc, n_settle, n_win, m, a, dt, noise_std, seed)
+    out = _run_sines(dls, wc, n_settle, n_win, m, a, dt, noise_std, seed, input_nonlinearity)
     return tuple(MeasuredResponse(wc.copy(), o[:, 0], o[:, 1], o[:, 2], o[:, 3].real,
                                   o[:, 4].real, m.copy(), dl.reset is not None)
                  for o, dl in zip(out, dls, strict=True))
 
 
 def _run_sines(dls: list[DiscreteLoop], wc: NDArray, n_settle: NDArray, n_win: NDArray,
-               m: NDArray, a: float, dt: float, noise_std: float, seed: int | None) -> NDArray:
+               m: NDArray, a: float, dt: float, noise_std: float, seed: int | None,
+               nonlinearity=None) -> NDArray:
     """Harmonics ``(R1, E1, Y1, resets/period, peak |e|)`` per (loop, frequency), batched."""
     runs = [(i, j) for i in range(len(dls)) for j in range(wc.size)]
     lengths = np.array([n_settle[j] + n_win[j] for _, j in runs])
@@ -353,7 +367,7 @@ def _run_sines(dls: list[DiscreteLoop], wc: NDArray, n_settle: NDArray, n_win: N
             refs.append(a * np.sin(wc[runs[g][1]] * times[n]))
         noise = None if source is None else source[0].normal(0.0, source[1],
                                                             int(lengths[group].sum()))
-        res = _simulate_runs(dls, [runs[g][0] for g in group], refs, noise)
+        res = _simulate_runs(dls, [runs[g][0] for g in group], refs, noise, nonlinearity)
         for g, rr in zip(group, res, strict=True):
             j = runs[g][1]
             out[g] = _harmonics(rr, float(wc[j]), int(m[j]))
@@ -444,12 +458,14 @@ def refinement_frequencies(ch: LoopMargins, span: float = 0.02, n: int = 5
 # -- tracking ---------------------------------------------------------------------------------
 def tracking_run(loop: ResetLoop | DiscreteLoop, omega: float, amplitude: float, *,
                  periods: int, settle: float = 0.2, noise_std: float = 0.0,
-                 seed: int | None = None, dt: float | None = None) -> SimulationResult:
+                 seed: int | None = None, dt: float | None = None,
+                 noise: ArrayLike | Callable[[int], ArrayLike] | None = None,
+                 input_nonlinearity: PrandtlIshlinskii | None = None) -> SimulationResult:
     """Simulate tracking of a symmetric triangle: ``settle`` seconds, then ``periods`` periods.
 
     The reference is :func:`resetlab.signals.triangle_reference` (zero mean,
     peak ``amplitude``), run from rest for ``settle + periods 2 pi/omega``
-    seconds; noise as in :func:`resetlab.sim.simulate`.
+    seconds; noise and input nonlinearity as in :func:`resetlab.sim.simulate`.
 
     Parameters
     ----------
@@ -470,6 +486,12 @@ def tracking_run(loop: ResetLoop | DiscreteLoop, omega: float, amplitude: float,
         Seed of the noise.
     dt : float, optional
         Sample time [s], > 0: required for a continuous loop, else the loop's.
+    noise : array_like or callable, optional
+        The measurement noise samples instead of ``noise_std``: an array of the run's
+        length, or a callable ``n -> array`` of ``n`` samples (the run's length is known
+        here only; e.g. ``lambda n: resetlab.noise_from_psd(spectrum, n, dt, seed=1)``).
+    input_nonlinearity : PrandtlIshlinskii, optional
+        The actuator's hysteresis between ``u`` and the plant.
 
     Returns
     -------
@@ -491,12 +513,17 @@ def tracking_run(loop: ResetLoop | DiscreteLoop, omega: float, amplitude: float,
     if s < 0:
         raise ValueError(f"settle must be >= 0 [s]; got {s!r}")
     _, r = triangle_reference(w, amplitude, s + m * _period(w), dl.dt)
-    return simulate(dl, r, noise_std=noise_std, seed=seed)
+    if callable(noise):
+        noise = noise(r.size)
+    return simulate(dl, r, noise_std=noise_std, seed=seed, noise=noise,
+                    input_nonlinearity=input_nonlinearity)
 
 
 def tracking_rms(loop: ResetLoop | DiscreteLoop, omega: float, amplitude: float, *,
                  periods: int, settle: float = 0.2, noise_std: float = 0.0,
-                 seed: int | None = None, dt: float | None = None) -> float:
+                 seed: int | None = None, dt: float | None = None,
+                 noise: ArrayLike | Callable[[int], ArrayLike] | None = None,
+                 input_nonlinearity: PrandtlIshlinskii | None = None) -> float:
     """RMS tracking error ``e = r - y_m`` over the last ``periods`` whole periods [output units].
 
     No delay compensation: ``e`` is the error the controller sees. The run is
@@ -521,6 +548,12 @@ def tracking_rms(loop: ResetLoop | DiscreteLoop, omega: float, amplitude: float,
         Seed of the noise.
     dt : float, optional
         Sample time [s], > 0: required for a continuous loop, else the loop's.
+    noise : array_like or callable, optional
+        The measurement noise samples instead of ``noise_std``: an array of the run's
+        length, or a callable ``n -> array`` of ``n`` samples (the run's length is known
+        here only; e.g. ``lambda n: resetlab.noise_from_psd(spectrum, n, dt, seed=1)``).
+    input_nonlinearity : PrandtlIshlinskii, optional
+        The actuator's hysteresis between ``u`` and the plant.
 
     Returns
     -------
@@ -552,7 +585,8 @@ def tracking_rms(loop: ResetLoop | DiscreteLoop, omega: float, amplitude: float,
     0.0693
     """
     res = tracking_run(loop, omega, amplitude, periods=periods, settle=settle,
-                       noise_std=noise_std, seed=seed, dt=dt)
+                       noise_std=noise_std, seed=seed, dt=dt, noise=noise,
+                       input_nonlinearity=input_nonlinearity)
     return rms_over_periods(res.e, res.dt, omega, periods)
 
 

@@ -539,6 +539,67 @@ def fig12_tracking(traces: Mapping[float, Mapping[int, object]], amplitude: floa
     return fig
 
 
+def table7_growth(f_hz: Sequence[float], paper: Mapping[int, ArrayLike],
+                  models: Mapping[str, Mapping[int, ArrayLike]], *,
+                  calibration: Mapping[str, Sequence[tuple[int, float]]] | None = None
+                  ) -> Figure:
+    """Table VII's growth with frequency, per case: the paper beside each virtual stage.
+
+    One log-log panel per case (RMS [nm] against the triangle's frequency [Hz]): the paper's
+    values black, each model of ``models`` (name -> {case: RMS [um] at ``f_hz``}) in its own
+    colour, the 15 % tolerance band of the paper's values shaded, and the calibration cells of
+    each model (``calibration``: name -> (case, f_hz) cells) ringed. The panel's title gives
+    the growth exponents over 5-50 Hz (:func:`resetlab.paper.virtual_stage.growth_exponent`).
+    """
+    from .virtual_stage import growth_exponent
+
+    f = np.asarray(f_hz, dtype=float)
+    cases = sorted(paper)
+    ncol = 4
+    nrow = math.ceil(len(cases) / ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(13.0, 3.3 * nrow), sharex=True, squeeze=False)
+    colours = ("C0", "C3", "C2", "C4")  # the first model (the "before") blue dashed
+    styles = ("--", "-", "-.", ":")
+    for ax, k in zip(axes.flat, cases, strict=False):
+        p = 1e3 * np.asarray(paper[k], dtype=float)
+        ax.fill_between(f, p * 0.85 - 0.05, p * 1.15 + 0.05, color="0.85", lw=0)
+        ax.plot(f, p, "ko-", ms=3.5, lw=1.0, label="paper (Table VII)")
+        exps = [f"paper {growth_exponent(f, p):.2f}"]
+        for i, (name, tab) in enumerate(models.items()):
+            y = 1e3 * np.asarray(tab[k], dtype=float)
+            ax.plot(f, y, color=colours[i % 4], ls=styles[i % 4], marker="s", ms=2.5, lw=1.2,
+                    label=f"{name} stage")
+            exps.append(f"{name} {growth_exponent(f, y):.2f}")
+            for kk, fc in (calibration or {}).get(name, ()):
+                if kk == k and fc in f_hz:
+                    j = list(f_hz).index(fc)
+                    ax.plot(f[j], y[j], "o", mfc="none", mec=colours[i % 4], ms=9, mew=1.2)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_title(f"Case {k}: exponent 5-50 Hz\n" + ", ".join(exps), fontsize=8.5)
+        ax.grid(True, which="both", alpha=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("Triangle frequency [Hz]")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("RMS error [nm]")
+    spare = list(axes.flat)[len(cases):]
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    handles.append(plt.Rectangle((0, 0), 1, 1, color="0.85"))
+    labels.append("paper +-15 % (+-0.05 nm)")
+    handles.append(plt.Line2D([], [], marker="o", mfc="none", mec="k", ls="", ms=9))
+    labels.append("calibration cell")
+    if spare:
+        for ax in spare:
+            ax.axis("off")
+        spare[0].legend(handles, labels, loc="center", fontsize=9, frameon=False)
+    else:
+        fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8)
+    fig.suptitle("Table VII: RMS tracking error against frequency, the paper beside the "
+                 "virtual stages", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
 # -- the scorecard (resetlab.paper.scorecard) ---------------------------------------------
 #: Panels of :func:`scorecard_figure`: (quantity, title, reference line or None).
 _SCORE_PANELS = (
@@ -551,13 +612,14 @@ _SCORE_PANELS = (
 
 def _score_style(name: str, i: int) -> dict:
     """Marker style of a card: a card named like a paper case ("case 3", "Case 3", "3") takes
-    its colour (Cases 6 and 7, the shaped ones, hollow markers), any other ``C<i>``."""
+    its colour and a circle (Cases 6 and 7, the shaped ones, hollow), any other ``C<i>`` and
+    a diamond, so that the controllers scored beside the paper's stand out."""
     digits = name.lower().removeprefix("case").strip()
     if digits.isdigit() and 1 <= int(digits) <= 7:
         k = int(digits)
         colour = case_style(k)["color"]
-        return {"color": colour, "mfc": "none" if k in (6, 7) else colour}
-    return {"color": f"C{i % 10}", "mfc": f"C{i % 10}"}
+        return {"color": colour, "mfc": "none" if k in (6, 7) else colour, "marker": "o"}
+    return {"color": f"C{i % 10}", "mfc": f"C{i % 10}", "marker": "D"}
 
 
 def scorecard_figure(cards: Mapping[str, object]):
@@ -567,7 +629,8 @@ def scorecard_figure(cards: Mapping[str, object]):
     80-160 Hz pseudo-sensitivity peak, the worst PM and GM over plant variations (no marker
     where a card has none), each with the paper's bound where it has one (PM 60 deg, GM and
     peak 6 dB, dashed); and the Table VII RMS of each card divided by the first card's, over
-    frequency. Cards named like a paper case take its colour (Cases 6, 7 hollow).
+    frequency. Cards named like a paper case take its colour and a circle (Cases 6, 7
+    hollow); any other card a diamond.
 
     Parameters
     ----------
@@ -594,7 +657,7 @@ def scorecard_figure(cards: Mapping[str, object]):
     fig, axes = plt.subplots(3, 3, figsize=(11.0, 8.5))
     for ax, (q, title, bound) in zip(axes.flat, _SCORE_PANELS, strict=False):
         for i, (n, st) in enumerate(zip(names, styles, strict=True)):
-            ax.plot(i, rows[n].get(q, math.nan), "o", markersize=7, **st)
+            ax.plot(i, rows[n].get(q, math.nan), linestyle="none", markersize=7, **st)
         if bound is not None:
             ax.axhline(bound, color="0.4", linestyle="--", linewidth=0.8)
         ax.set_title(title, fontsize="medium")
@@ -611,9 +674,16 @@ def _rms_panel(ax, cards: dict, styles: list) -> None:
 
     ref = np.asarray(next(iter(cards.values())).rms_um)
     for (name, card), st in zip(cards.items(), styles, strict=True):
-        ax.semilogx(TABLE_VII_HZ, np.asarray(card.rms_um) / ref, "o-", label=name,
-                    markersize=3, **st)
+        ax.semilogx(TABLE_VII_HZ, np.asarray(card.rms_um) / ref, "-", label=name,
+                    markersize=3.5, **st)
     ax.set_title(f"Table VII RMS / {next(iter(cards))}", fontsize="medium")
     ax.set_xlabel("triangle frequency [Hz]")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize="x-small", ncol=2)
+    # the legend in a band of its own below the curves, so that it hides none of them
+    ncol = 4 if max(len(n) for n in cards) <= 8 else 2
+    rows = -(-len(cards) // ncol)
+    share = 0.085 * rows + 0.05  # of the axis height
+    lo, hi = ax.get_ylim()
+    ax.set_ylim(lo - (hi - lo) * share / (1 - share), hi)
+    ax.legend(fontsize="x-small", ncol=ncol, loc="lower left", columnspacing=0.8,
+              handlelength=1.5, borderaxespad=0.3)

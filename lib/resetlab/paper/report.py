@@ -12,11 +12,19 @@ writes ``build/report/``:
   Tables II-III, ..., Fig. 12, Table VII): each table cell by cell (the paper's value, ours, the
   difference, the tolerance and the verdict, coloured by kind), each figure with the paper's
   caption and what ours shows, the paper's claims with their verdicts and numbers, and every
-  known deviation with its reason;
+  known deviation with its reason; then, after the paper's sections, one beyond the paper,
+  "Beyond the paper: the controller benchmark": the ``scorecard`` notebook's controller
+  beside Cases 1-7 (``results/scorecard_cards.csv``, one table per group of measures, a row
+  per controller, the unit in each column's name), its figure (``scorecard_cards``), and its
+  own targets (``expected/scorecard.csv``) with their verdicts, coloured by kind as the
+  paper's rows are; these are not counted in the header's summary;
 - ``figures/``: the figures (PNG, and the PDF beside it), copied;
 - ``notebooks/<stem>.html``: each executed notebook rendered by nbconvert (its lab template,
   without the scripts it would load from a CDN: ``templates/resetlab_notebook/``), figures
-  embedded, the markdown's formulas as HTML (:func:`math_to_html`, since no MathJax is loaded).
+  embedded, the markdown's formulas as HTML (:func:`math_to_html`, since no MathJax is loaded):
+  the paper's notebooks and :data:`BEYOND_STEMS` (``scorecard``, and ``design``, whose Case 8
+  and results the scorecard's default targets read); ``toolbox_example``, which the report
+  does not show, is not rendered.
 
 The pages load nothing from the network (the CSS is embedded, no web fonts, no scripts), so
 they work from ``file://``; the report prints on A4 with every table and figure kept whole. It is
@@ -25,15 +33,18 @@ is byte-identical from one run to the next apart from the block between ``<!-- v
 and ``<!-- /volatile -->`` (date, commit, versions, machine, run times).
 
 The CLI exits with status 1 and names every problem when a stem's results, its executed notebook
-or a figure is missing, or a file cannot be read; it writes nothing then (the previous report, if
-any, stays). Rows that fail the comparison do not stop it: they are shown in red (the comparison,
-``python -m resetlab.paper.compare``, is what fails ``make all`` on a mismatch).
+or a figure is missing (the scorecard's results, cards, executed notebook and figure and the
+design notebook's results and executed copy included), or a file cannot be read; it writes
+nothing then (the previous report, if any, stays). Rows that fail the comparison do not stop
+it: they are shown in red (the comparison, ``python -m resetlab.paper.compare``, is what fails
+``make all`` on a mismatch).
 """
 
 from __future__ import annotations
 
 import csv
 import datetime
+import math
 import os
 import platform
 import re
@@ -65,13 +76,21 @@ from .results import (
     find_root,
 )
 
-__all__ = ["NOTEBOOK_ORDER", "ARTEFACTS", "SECTIONS", "ReportError",
+__all__ = ["NOTEBOOK_ORDER", "ARTEFACTS", "SECTIONS", "BEYOND_STEMS", "ReportError",
            "templates_dir", "collect_environment", "tex_to_html", "math_to_html", "render",
            "build_report", "main"]
 
 #: The notebooks in the order the report lists them (the order of the paper's artefacts).
 NOTEBOOK_ORDER = ("plant", "cglp_hosidf", "shaping_filter", "open_loop", "closed_loop",
                   "sensitivity", "multiple_reset", "tracking", "virtual_experiment")
+
+#: The notebooks beyond the paper that the report shows (its last section, the controller
+#: benchmark) and renders: ``scorecard``, and ``design``, whose Case 8 and results the
+#: scorecard's default targets read. (``toolbox_example``, which nothing here shows, is left out.)
+BEYOND_STEMS = ("scorecard", "design")
+SCORECARD = "scorecard"
+#: The scorecard notebook's cards (``results/<name>.csv``) and figure (``figures/<name>.png``).
+SCORECARD_CARDS = "scorecard_cards"
 
 #: Packages whose versions the header gives (python comes first, from the interpreter).
 PACKAGES = ("numpy", "scipy", "control", "numba", "matplotlib", "papermill", "nbconvert",
@@ -398,20 +417,113 @@ ARTEFACTS = (
         title="triangular tracking at 50 and 100 Hz",
         figures=(FigureFile(
             "tracking_fig12",
-            "Triangles at 50 and 100 Hz tracked by the simulated sampled loop, without delay "
-            "compensation: the output lags the reference and the error is nearly square. The "
-            "paper gives neither the triangle amplitude nor the sensor noise: both are "
-            "calibrated on Case 1 (Table VII)."),)),
+            "Triangles at 50 and 100 Hz tracked by the simulated sampled loop on the virtual "
+            "stage (the plant behind the actuator's hysteresis, with sensor noise), without "
+            "delay compensation: the output lags the reference and the error is nearly square. "
+            "The paper gives neither the triangle amplitude, the hysteresis nor the sensor "
+            "noise: they are calibrated on Case 1 (Table VII)."),)),
     Artefact(
         "Table VII", "V-B",
         "RMS tracking error (µm) for different triangular reference frequencies.",
         title="RMS tracking error",
         grids=(Grid(("tracking",), tuple((f"rms_error_at_{f}hz", f"{f} Hz")
                                          for f in _TABLE_VII_HZ), _CASES,
-                    title="frequency of the triangle × case; µm"),)),
+                    title="frequency of the triangle × case; µm"),),
+        figures=(FigureFile(
+            "tracking_table7_growth",
+            "Not a figure of the paper: Table VII per case against frequency, the paper beside "
+            "the linear stage (the plant and white noise alone) and the default virtual stage "
+            "(with the actuator's small-signal hysteresis, calibrated on Case 1 at 100, 20 and "
+            "1 Hz). The hysteresis lifts the 5-20 Hz errors to the paper's level and flattens "
+            "their growth; the reset cases' 1 Hz floor stays above the paper's."),)),
 )
 
 _SECTION_OF_TABLE = {a.label: a.section for a in ARTEFACTS}
+
+# -- beyond the paper: the controller benchmark (the scorecard notebook) ------------------------
+
+#: The section's anchor and title.
+BEYOND_ANCHOR, BEYOND_TITLE = "beyond-the-paper", "Beyond the paper: the controller benchmark"
+
+_AGREEMENT_ROWS = (
+    ("omega_b_difference", "Δω<sub>b</sub> (Hz) · open_loop"),
+    ("pm_difference", "ΔPM (deg) · open_loop"),
+    ("gm_difference", "ΔGM (dB) · open_loop"),
+    ("omega_c_difference", "Δω<sub>c</sub> (Hz) · closed_loop"),
+    ("rms_error_max_relative_difference", "Table VII, largest |relative Δ| · tracking"),
+    ("max_simulated_resets_per_period_difference", "Δ largest simulated resets · multiple_reset"),
+    ("max_predicted_resets_per_period_difference", "Δ largest predicted resets · multiple_reset"),
+    ("share_agreeing_difference", "Δ share of agreeing counts · multiple_reset"),
+)
+#: The scorecard's route checks laid out as Table VI is: a difference per measure and case.
+SCORECARD_AGREEMENT = Artefact(
+    "scorecard vs notebooks", "beyond",
+    "Each paper case's card minus what the paper's notebooks computed for it: 0 when the "
+    "scorecard measures as they do.",
+    title="each paper case's card against the notebooks",
+    grids=(Grid((SCORECARD,), _AGREEMENT_ROWS, _CASES,
+                title="card − notebook, per measure and case"),))
+
+
+@dataclass(frozen=True)
+class ScoreColumn:
+    """A column of the scorecard's tables: a quantity of the cards, or two (``from``, ``to``)
+    shown as a band."""
+
+    quantities: tuple[str, ...]
+    label: str
+
+
+def _cols(*pairs: tuple[Any, str]) -> tuple[ScoreColumn, ...]:
+    return tuple(ScoreColumn(q if isinstance(q, tuple) else (q,), label) for q, label in pairs)
+
+
+#: The scorecard's measures, one table per group: (title, what the group is (trusted HTML),
+#: its columns). A quantity of the cards in no group is shown in a last table of its own.
+SCORE_GROUPS = (
+    ("Margins",
+     "L<sub>1</sub> on 10-5000 Hz, crossings refined (open_loop); ω<sub>c</sub>: where "
+     "|T<sub>yr,1</sub>| leaves ±3 dB (closed_loop). The paper's bounds: PM ≥ 60 deg, "
+     "GM ≥ 6 dB.",
+     _cols(("omega_b", "ω<sub>b</sub>"), ("pm", "PM"), ("gm", "GM"), ("omega_c", "ω<sub>c</sub>"))),
+    ("Sensitivity",
+     "On 1-2000 Hz (sensitivity): the peaks of |S<sub>er,1</sub>| and of the "
+     "pseudo-sensitivity (odd harmonics up to the ninth; the paper's bound 6 dB), then the "
+     "pseudo-sensitivity in 80-160 Hz, where the paper's reset cases rise above the linear "
+     "baseline: its peak, its mean on a log-frequency axis, its largest excess over paper "
+     "Case 1 and the share of the band above Case 1.",
+     _cols(("peak_s_er1", "peak |S<sub>er,1</sub>|"),
+           ("peak_pseudo_sensitivity", "peak pseudo-sensitivity"),
+           ("band_peak_pseudo_sensitivity", "80-160 Hz: peak"),
+           ("band_mean_pseudo_sensitivity", "80-160 Hz: mean"),
+           ("band_excess_over_case1", "80-160 Hz: excess over Case 1"),
+           ("band_share_above_case1", "80-160 Hz: share above Case 1"))),
+    ("Resets per period, 20-300 Hz",
+     "Simulated on the sampled loop (30 µs) and predicted by the pseudo-sensitivity "
+     "(multiple_reset): the largest count and the band with more than two; a linear loop "
+     "never resets.",
+     _cols(("max_simulated_resets_per_period", "simulated: largest"),
+           (("simulated_multiple_resets_from", "simulated_multiple_resets_to"),
+            "simulated: more than 2"),
+           ("max_predicted_resets_per_period", "predicted: largest"),
+           (("predicted_multiple_resets_from", "predicted_multiple_resets_to"),
+            "predicted: more than 2"),
+           ("share_agreeing", "share where they agree"))),
+    ("Table VII on the virtual stage",
+     "RMS error of triangles at the paper's nine frequencies on the tracking notebook's "
+     "virtual stage (the actuator's hysteresis and sensor noise), its triangle amplitude, "
+     "hysteresis and noise calibrated on paper Case 1.",
+     _cols(*((f"rms_error_at_{f}hz", f"{f} Hz") for f in _TABLE_VII_HZ))),
+    ("Robustness",
+     "The controller held fixed on 125 plants (first resonance ±10 %, delay ±20 %, gain "
+     "±20 %): unstable variants, and the worst PM, GM and predicted resets per period over "
+     "the stable ones (hover a cell for the plant).",
+     _cols(("robust_n_plants", "plants"), ("robust_n_unstable", "unstable"),
+           ("robust_worst_pm", "worst PM"), ("robust_worst_gm", "worst GM"),
+           ("robust_worst_predicted_resets_per_period", "worst predicted resets"))),
+)
+#: Cards quantities the tables state once instead (the same for every controller).
+_SCORE_COMMON = ("triangle_amplitude", "noise_std", "hysteresis_width_ratio")
 
 
 # -- helpers ------------------------------------------------------------------------------------
@@ -444,6 +556,11 @@ def _fixed(value: float, decimals: int) -> str:
 def _signed(value: float, decimals: int) -> str:
     text = _fixed(value, decimals)
     return text if text == "0" or text.startswith("-") else "+" + text
+
+
+def _significant(value: float) -> str:
+    """Three significant digits (``0`` for zero): ``1e-09``, ``-5.68e-14``, ``0.25``."""
+    return "0" if value == 0 else f"{value:.3g}"
 
 
 def _png_size(path: Path) -> tuple[int, int]:
@@ -516,6 +633,7 @@ class Cell:
     statement: str = ""
     why: str = ""
     root: str = ""  # the checkout's path, left out of messages (they name expected/ files)
+    sig: bool = False  # numbers in significant digits (targets of 0 with tiny tolerances)
 
     @property
     def expected(self):
@@ -565,7 +683,7 @@ class Cell:
             return "–"
         if self.expected.unit == "verdict":
             return "holds" if value else "does not hold"
-        return _fixed(value, self._places)
+        return _significant(value) if self.sig else _fixed(value, self._places)
 
     @property
     def paper(self) -> str:
@@ -580,13 +698,17 @@ class Cell:
         d = self.row.difference
         if d is None or self.expected.unit == "verdict":
             return ""
+        if self.sig:
+            text = _significant(d)
+            return text if text == "0" or text.startswith("-") else "+" + text
         return _signed(d, self._places)
 
     @property
     def tolerance(self) -> str:
         if self.expected.unit == "verdict":
             return ""
-        return "±" + _fixed(self.expected.tolerance, self._places)
+        tol = self.expected.tolerance
+        return "±" + (_significant(tol) if self.sig else _fixed(tol, self._places))
 
     @property
     def pinned(self) -> str:
@@ -769,7 +891,8 @@ def _notebook_info(path: Path) -> dict[str, Any]:
     params = pm.get("parameters", {})
     return {"duration": pm.get("duration"), "quick": params.get("quick"),
             "start": pm.get("start_time"), "kernel": nb.metadata.get("kernelspec", {})
-            .get("name")}
+            .get("name"),
+            "parameters": {k: v for k, v in params.items() if k != "out_dir"}}
 
 
 def _figure_names() -> list[str]:
@@ -820,6 +943,118 @@ def _check_inputs(build: Path, expected: Path, stems: Sequence[str]) -> list[str
                 problems.append(f"{stem}: no figure {path}: run its notebook again "
                                 f"(make nb-{stem})")
     return problems
+
+
+def _check_beyond(build: Path, expected: Path) -> list[str]:
+    """What the section beyond the paper needs: the scorecard's targets, results, cards,
+    executed notebook and figure, and the executed design notebook (rendered beside it)."""
+    problems = []
+    targets = expected / f"{SCORECARD}.csv"
+    if not targets.is_file():
+        problems.append(f"{SCORECARD}: no targets at {targets}")
+    for rel, what in ((f"results/{SCORECARD}.csv", "no results"),
+                      (f"results/{SCORECARD_CARDS}.csv", "no cards"),
+                      (f"notebooks/{SCORECARD}.ipynb", "no executed notebook"),
+                      (f"figures/{SCORECARD_CARDS}.png", "no figure"),
+                      (f"figures/{SCORECARD_CARDS}.pdf", "no figure")):
+        if not (build / rel).is_file():
+            problems.append(f"{SCORECARD}: {what} at {build / rel}: run its notebook "
+                            f"(make nb-{SCORECARD}, or make all)")
+    for stem in BEYOND_STEMS:
+        if stem == SCORECARD:
+            continue
+        for rel, what in ((f"results/{stem}.csv", "no results"),
+                          (f"notebooks/{stem}.ipynb", "no executed notebook")):
+            if not (build / rel).is_file():
+                problems.append(f"{stem}: {what} at {build / rel}: run it first "
+                                f"(make nb-{stem}, or make all)")
+    return problems
+
+
+CARDS_HEADER = ("controller", "quantity", "value", "unit", "note")
+
+
+def _read_cards(path: Path) -> dict[str, dict[str, tuple[float, str, str]]]:
+    """``{controller: {quantity: (value, unit, note)}}`` of a cards CSV, in file order
+    (:func:`resetlab.paper.scorecard.write_scorecards_csv`)."""
+    with path.open(newline="") as fh:
+        reader = csv.DictReader(fh)
+        if tuple(reader.fieldnames or ()) != CARDS_HEADER:
+            raise ValueError(f"{path}: header must be {','.join(CARDS_HEADER)}; got "
+                             f"{reader.fieldnames}")
+        out: dict[str, dict[str, tuple[float, str, str]]] = {}
+        for line, r in enumerate(reader, start=2):
+            if None in r or any(v is None for v in r.values()):
+                raise ValueError(f"{path}:{line}: wrong number of fields")
+            try:
+                value = float(r["value"])
+            except ValueError:
+                raise ValueError(f"{path}:{line}: value is not a number: {r['value']!r}") \
+                    from None
+            out.setdefault(r["controller"], {})[r["quantity"]] = (value, r["unit"], r["note"])
+    if not out:
+        raise ValueError(f"{path}: no rows")
+    return out
+
+
+def _unit_label(unit: str) -> str:
+    return "" if unit == "1" else f" ({unit.replace('um', 'µm')})"
+
+
+def _score_cell(cards: dict, name: str, col: ScoreColumn) -> dict[str, str]:
+    """One cell of the scorecard's tables: its text and the card's note (the tooltip)."""
+    from .scorecard import _show
+
+    got = [cards[name].get(q) for q in col.quantities]
+    if any(g is None for g in got):
+        return {"text": "–", "note": ""}
+    if len(got) == 2:  # a band (from, to); nan: none
+        lo, hi = got[0][0], got[1][0]
+        text = "none" if math.isnan(lo) or math.isnan(hi) else f"{lo:.0f}-{hi:.0f}"
+        return {"text": text, "note": ""}
+    value, unit, note = got[0]
+    text = _show(value, unit)
+    return {"text": "–" if text == "-" else text.replace("-", "−"), "note": note}
+
+
+def _score_tables(cards: dict) -> list[dict[str, Any]]:
+    """The cards as one table per group of :data:`SCORE_GROUPS`: a row per controller, a column
+    per measure (its unit in its name)."""
+    names = list(cards)
+    units: dict[str, str] = {}
+    for card in cards.values():
+        for q, (_, unit, _) in card.items():
+            units.setdefault(q, unit)
+    groups = [(title, what, [c for c in cols if all(q in units for q in c.quantities)])
+              for title, what, cols in SCORE_GROUPS]
+    listed = {q for _, _, cols in SCORE_GROUPS for c in cols for q in c.quantities}
+    rest = [ScoreColumn((q,), q) for q in units if q not in listed and q not in _SCORE_COMMON]
+    if rest:
+        groups.append(("Other measures", "", rest))
+    tables = []
+    for title, what, cols in groups:
+        if not cols:
+            continue
+        header = [c.label + _unit_label(units[c.quantities[0]]) for c in cols]
+        rows = [{"name": n, "controller": i == len(names) - 1,
+                 "cells": [_score_cell(cards, n, c) for c in cols]} for i, n in enumerate(names)]
+        tables.append({"title": title, "what": what, "header": header, "rows": rows,
+                       "anchor": "score-" + _slug(title)})
+    return tables
+
+
+def _score_common(cards: dict) -> str:
+    """The calibration every card shares, in words (``triangle amplitude 0.1316 µm, sensor
+    noise 0.96 nm``), or ''."""
+    last = cards[list(cards)[-1]]
+    parts = []
+    if "triangle_amplitude" in last:
+        parts.append(f"triangle amplitude {last['triangle_amplitude'][0]:.4f} µm")
+    if "noise_std" in last:
+        parts.append(f"sensor noise {1e3 * last['noise_std'][0]:.2f} nm")
+    if "hysteresis_width_ratio" in last:
+        parts.append(f"actuator hysteresis {100 * last['hysteresis_width_ratio'][0]:.2f} % wide")
+    return ", ".join(parts)
 
 
 # -- the notebooks' formulas without MathJax ------------------------------------------------------
@@ -968,10 +1203,97 @@ def _counts(cells: Iterable[Cell]) -> dict[str, int]:
     return out
 
 
+#: Captions of the scorecard's target rows that no grid holds, by artefact.
+_BEYOND_CAPTIONS = {
+    "scorecard vs notebooks": "the calibration every card uses, against the tracking notebook's",
+    "Case 8 (default spec)": "Case 8 (default spec only): its card against the design "
+                             "notebook's refined values, and the design's constraints on the "
+                             "card",
+}
+
+
+def _beyond_spec(info: Mapping[str, Any]) -> str:
+    """Which controller file the scorecard notebook scored, in words."""
+    given = (info.get("parameters") or {}).get("spec_path") or ""
+    return (f"spec_path {given}" if given else
+            "the default spec, results/design_case8.json of the design notebook")
+
+
+def _beyond_view(build: Path, expected: Path, beyond: Mapping[str, Any], root: str
+                 ) -> dict[str, Any]:
+    """The section beyond the paper: the cards as tables, the figure, the scorecard
+    notebook's targets (a grid of the route checks, the other rows as lists)."""
+    printed = _printed_values(expected / f"{SCORECARD}.csv")
+    cells = []
+    for row in beyond["comparisons"][SCORECARD]:
+        e = row.expected
+        cell = Cell(SCORECARD, row, printed[e.key], root=root, sig=True)
+        cell.anchor = "row-" + _slug(f"{SCORECARD} {e.artefact} {e.case} {e.quantity}")
+        cells.append(cell)
+    used: set[str] = set()
+    art = SCORECARD_AGREEMENT
+    pool = {(c.stem, c.expected.case, c.expected.quantity): c for c in cells
+            if c.expected.artefact == art.label}
+    grid = _grid_view(art, art.grids[0], pool, used, 0)
+    for c in cells:  # how each row is checked is said once per row, below the grid
+        c.marker = c.marker_anchor = ""
+    grid.notes = []
+    checked = []
+    for key, label in art.grids[0].rows:
+        first = next((c for c in cells if c.key in used and c.expected.quantity == key), None)
+        if first is not None:
+            checked.append({"label": label, "text": first.expected.source})
+    rest: dict[str, list[Cell]] = {}
+    for c in sorted((c for c in cells if c.key not in used),  # values, then verdicts
+                    key=lambda c: c.expected.unit == "verdict"):
+        rest.setdefault(c.expected.artefact, []).append(c)
+    rest = dict(sorted(rest.items(), key=lambda kv: kv[0] != art.label))  # any spec's first
+    cards = beyond["cards"]
+    controller = list(cards)[-1]
+    fig = FigureFile(SCORECARD_CARDS,
+                     "One marker per controller, Cases 1-7 in the paper's colours (the shaped "
+                     "Cases 6 and 7 hollow), the controller scored beside them a diamond: "
+                     "ω<sub>b</sub>, PM, GM, ω<sub>c</sub>, the |S<sub>er,1</sub>| peak, the "
+                     "80-160 Hz pseudo-sensitivity peak, and the worst PM and GM over the plant "
+                     "variations, with the paper's bounds dashed; the last panel divides each "
+                     "controller's Table VII errors by Case 1's.",
+                     "the scorecard")
+    info = beyond["notebooks"][SCORECARD]
+    tables = _score_tables(cards)
+    for t in tables:  # the calibration every card shares, said once under Table VII
+        t["after"] = _score_common(cards) if t["title"].startswith("Table VII") else ""
+    return {"anchor": BEYOND_ANCHOR, "title": BEYOND_TITLE, "controller": controller,
+            "spec": _beyond_spec(info), "quick": bool(info.get("quick")),
+            "tables": tables,
+            "figure": _figure_view(fig, build, [SCORECARD]),
+            "figure_art": {"anchor": "scorecard-figure", "label": "The scorecard"},
+            "grid": grid, "checked": checked,
+            "rest": [{"caption": _BEYOND_CAPTIONS.get(a, a), "cells": cs}
+                     for a, cs in rest.items()],
+            "counts": _counts(cells), "summary": Summary.of(beyond["comparisons"][SCORECARD]),
+            "failures": [c for c in cells if c.failed],
+            "notebooks": list(BEYOND_STEMS)}
+
+
+def _beyond_line(summary: Summary) -> str:
+    """A beyond-the-paper notebook's comparison in words: its own targets, not the paper's."""
+    bad = [f"{n} {v}" for _, v, n in summary.counts if v in FAILING]
+    return (f"{summary.passed()} of {summary.total()} of its own targets met"
+            + (f" ({', '.join(bad)})" if bad else ""))
+
+
 def render(build: Path, expected: Path, environment: Mapping[str, Any],
            notebooks: Mapping[str, dict[str, Any]],
-           comparisons: Mapping[str, Sequence[ComparisonRow]]) -> str:
-    """The page's HTML from the comparisons (no file is read but the template)."""
+           comparisons: Mapping[str, Sequence[ComparisonRow]],
+           beyond: Mapping[str, Any] | None = None) -> str:
+    """The page's HTML from the comparisons (no file is read but the template and the
+    figures' sizes).
+
+    ``comparisons`` and ``notebooks`` hold the paper's stems; ``beyond`` (optional) the
+    section beyond the paper: ``{"comparisons": {stem: rows}, "notebooks": {stem: info}}``
+    of :data:`BEYOND_STEMS` and ``"cards"``, the scorecard's ``{controller: {quantity:
+    (value, unit, note)}}``. Its rows are not counted in the header's summary.
+    """
     import jinja2
 
     stems = list(comparisons)
@@ -1037,6 +1359,15 @@ def render(build: Path, expected: Path, environment: Mapping[str, Any],
     total_time = sum(n["duration"] or 0.0 for n in notebooks.values())
     failures = [c for s in stems for c in by_stem[s] if c.failed]
     modes = {n["quick"] for n in notebooks.values()}
+    beyond_view, beyond_stems, beyond_time = None, [], None
+    if beyond is not None:
+        beyond_view = _beyond_view(build, expected, beyond, root)
+        infos = beyond["notebooks"]
+        beyond_stems = [{"stem": s, "summary": _beyond_line(Summary.of(
+                             beyond["comparisons"][s])), "html": f"notebooks/{s}.html",
+                         **infos[s]} for s in infos]
+        beyond_time = sum(n["duration"] or 0.0 for n in infos.values())
+        modes |= {n["quick"] for n in infos.values()}
 
     env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(templates_dir())),
                              autoescape=True, undefined=jinja2.StrictUndefined,
@@ -1046,6 +1377,7 @@ def render(build: Path, expected: Path, environment: Mapping[str, Any],
     return template.render(
         summary=summary, tallies=_tallies(summary), failures=failures, sections=sections,
         other=other, other_figures=other_figures, per_stem=per_stem, total_time=total_time,
+        beyond=beyond_view, beyond_stems=beyond_stems, beyond_time=beyond_time,
         environment=environment,
         quick=True in modes, n_rows=sum(len(v) for v in comparisons.values()),
         volatile_start=jinja2.utils.markupsafe.Markup(VOLATILE_START),
@@ -1064,27 +1396,36 @@ def build_report(build: Path | str | None = None, out: Path | str | None = None,
     ------
     ReportError
         If a stem of ``expected/`` has no results, no executed notebook or a missing figure,
-        or a file cannot be read (every problem is named).
+        the scorecard (the section beyond the paper) no results, cards, executed notebook or
+        figure, the design notebook no results or executed notebook, or a file cannot be
+        read (every problem is named).
     """
     build = Path(build) if build is not None else build_dir()
     out = Path(out) if out is not None else build / "report"
     expected = Path(expected) if expected is not None else expected_dir()
     stems = _stems(expected)
-    problems = _check_inputs(build, expected, stems)
+    problems = _check_inputs(build, expected, stems) + _check_beyond(build, expected)
     comparisons: dict[str, Sequence[ComparisonRow]] = {}
     notebooks: dict[str, dict[str, Any]] = {}
+    beyond: dict[str, Any] = {"comparisons": {}, "notebooks": {}}
     if not problems:
-        for stem in stems:
+        for stem in (*stems, *BEYOND_STEMS):
+            where = (comparisons, notebooks) if stem in stems else (beyond["comparisons"],
+                                                                    beyond["notebooks"])
             try:
-                comparisons[stem] = compare_stem(stem, build, expected).rows
-                notebooks[stem] = _notebook_info(build / "notebooks" / f"{stem}.ipynb")
+                where[0][stem] = compare_stem(stem, build, expected).rows
+                where[1][stem] = _notebook_info(build / "notebooks" / f"{stem}.ipynb")
             except (OSError, ValueError) as exc:
                 problems.append(f"{stem}: {exc}")
+        try:
+            beyond["cards"] = _read_cards(build / "results" / f"{SCORECARD_CARDS}.csv")
+        except (OSError, ValueError) as exc:
+            problems.append(f"{SCORECARD}: {exc}")
     if problems:
         raise ReportError(problems)
     if environment is None:
         environment = collect_environment(expected.parent)
-    html = render(build, expected, environment, notebooks, comparisons)
+    html = render(build, expected, environment, notebooks, comparisons, beyond)
 
     out.mkdir(parents=True, exist_ok=True)
     partial = Path(tempfile.mkdtemp(prefix=".partial-", dir=out))
@@ -1092,7 +1433,7 @@ def build_report(build: Path | str | None = None, out: Path | str | None = None,
     try:
         (partial / "figures").mkdir()
         (partial / "notebooks").mkdir()
-        for name in _figure_names() + _other_figures(build, stems):
+        for name in [*_figure_names(), *_other_figures(build, stems), SCORECARD_CARDS]:
             for ext in ("png", "pdf"):
                 src = build / "figures" / f"{name}.{ext}"
                 if src.is_file():
@@ -1105,6 +1446,11 @@ def build_report(build: Path | str | None = None, out: Path | str | None = None,
                              partial / "notebooks" / f"{stem}.html",
                              f"../index.html#{art}" if art else "../index.html",
                              f"{stem}: executed notebook")
+        for stem in BEYOND_STEMS:
+            _export_notebook(build / "notebooks" / f"{stem}.ipynb",
+                             partial / "notebooks" / f"{stem}.html",
+                             f"../index.html#{BEYOND_ANCHOR}",
+                             f"{stem}: executed notebook (beyond the paper)")
         (partial / "index.html").write_text(html, encoding="utf-8")
         # swap in the new folders, then the page (each a rename; other files, such as the
         # tests' screenshot.png, stay)

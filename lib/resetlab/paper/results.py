@@ -117,10 +117,11 @@ EXPECTED_HEADER = ("artefact", "case", "quantity", "value", "unit", "atol", "rto
                    "pinned", "pinned_atol", "pinned_rtol", "source")
 RESULT_HEADER = ("artefact", "case", "quantity", "value", "unit", "note")
 
-#: Notebooks of the library's worked examples: their expected files hold the examples' own
-#: targets, not the paper's values, so the paper's comparison (the CLI's default) and the
-#: reproduction report leave them out.
-EXAMPLE_STEMS = ("toolbox_example", "design")
+#: Notebooks beyond the paper (the library's worked example, the automatic design, the
+#: controller benchmark): their expected files hold their own targets, not the paper's values,
+#: so the paper's comparison (the CLI's default) and the reproduction report's summary leave
+#: them out (the report shows the scorecard's in a section of its own).
+EXAMPLE_STEMS = ("toolbox_example", "design", "scorecard")
 UNITS = frozenset({"Hz", "deg", "dB", "um", "1", "verdict", "s", "rad/s"})
 
 #: Kinds of expected row.

@@ -23,8 +23,9 @@ calls, so that the card of a paper case equals the notebooks' numbers for it:
   harmonics) at the same coherent frequencies; for each the largest count and the band of
   the scan where it exceeds 2, and the share of the scan where the two agree.
 - **Table VII** (``tracking``): RMS of ``e = r - y_m`` of triangles at its nine frequencies
-  (:func:`resetlab.experiment.tracking_run`, settle 0.2 s, at least 2 periods and 0.2 s,
-  noise seed 20260101), with the amplitude and noise of :func:`tracking_calibration`.
+  on the tracking notebook's default virtual stage (:func:`tracking_stage`: the recorded
+  :mod:`resetlab.paper.virtual_stage`, the actuator's hysteresis and white sensor noise;
+  settle 0.2 s, at least 2 periods and 0.2 s, noise seed 20260101).
 
 ``quick`` shrinks exactly what the notebooks' ``quick`` shrinks (the sensitivity grid and the
 resets scan; the margin, bandwidth and tracking runs are the same) and the robustness grid
@@ -48,11 +49,21 @@ distributed map plugs in, e.g. ``lambda f, xs: sweep(f, xs, client=client)``.
 **Command line.** ``python -m resetlab.paper.scorecard SPEC.json [...] [--out DIR]
 [--workers N | --scheduler ADDRESS] [--quick]`` scores each controller file
 (:mod:`resetlab.paper.spec`) beside the paper's Cases 1-7 on the calibrated stage, prints the
-side-by-side table and writes ``<DIR>/results/scorecard.csv`` and
+side-by-side table and writes ``<DIR>/results/scorecard_cards.csv`` and
 ``<DIR>/figures/scorecard_cards.png`` (and ``.pdf``); ``DIR`` defaults to
 ``build/runs/scorecard``. The plant variations of every card run through one Dask client
 (:func:`resetlab.sweep.sweep`): a local cluster of ``--workers`` workers, or the scheduler at
 ``--scheduler``; ``--workers 1`` (the default) runs them in this process.
+
+**The scorecard notebook** (``notebooks/scorecard.ipynb``) does the same for one controller
+file (:func:`resolve_spec`: by default Case 8, :data:`DEFAULT_SPEC` of the ``design``
+notebook in the same output folder), writing the same two files, and checks its own
+targets: :func:`agreement_rows` (each paper case's card minus the ``open_loop``,
+``closed_loop``, ``tracking`` and ``multiple_reset`` notebooks' results for it: 0 when the
+scorecard measures as they do) and, for the default controller only,
+:func:`default_spec_rows` (Case 8's card against the ``design`` notebook's results and its
+constraints). ``results/scorecard.csv`` is that notebook's results file (the stem's), not
+the cards.
 """
 
 from __future__ import annotations
@@ -60,6 +71,7 @@ from __future__ import annotations
 import builtins
 import csv
 import functools
+import json
 import math
 import numbers
 from collections.abc import Callable, Mapping, Sequence
@@ -70,15 +82,17 @@ import control as ct
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import experiment, signals
+from .. import experiment
 from .._validate import describe
 from ..loop import DualLoop, ResetLoop, UnstableLoopError
 from ..plant import ModalPlant
 from ..sim import discretise
 from ..sweep import plant_grid
 from ..units import hz_to_rad, mag_to_db, rad_to_deg, rad_to_hz
+from .autodesign import GM_MIN_DB, PM_MIN_DEG, S_PEAK_MAX_DB
 from .cases import SAMPLE_TIME, paper_case
 from .claims import _log_share
+from .virtual_stage import DEFAULT_MODEL, VirtualStage, load_virtual_stage
 
 __all__ = [
     "TABLE_VII_HZ",
@@ -88,10 +102,17 @@ __all__ = [
     "Robustness",
     "Scorecard",
     "score",
-    "tracking_calibration",
+    "tracking_stage",
     "scorecard_table",
     "write_scorecards_csv",
     "score_beside_cases",
+    "DEFAULT_SPEC",
+    "AGREEMENT",
+    "DEFAULT_SPEC_ARTEFACT",
+    "resolve_spec",
+    "check_inputs",
+    "agreement_rows",
+    "default_spec_rows",
     "main",
 ]
 
@@ -105,9 +126,6 @@ SCAN_HZ = (20.0, 300.0, 60, 12)  # multiple_reset: f_scan_min_hz, f_scan_max_hz,
 SCAN_AMPLITUDE, SCAN_SETTLE_S = 1.0, 0.15  # multiple_reset: amplitude_um, settle_s
 #: Table VII's frequencies [Hz] (tracking: F_HZ).
 TABLE_VII_HZ = (1.0, 5.0, 10.0, 20.0, 50.0, 100.0, 150.0, 200.0, 300.0)
-TRACKING_SETTLE_S, MIN_PERIODS, MIN_WINDOW_S = 0.2, 2, 0.2  # tracking: settle_s, ...
-NOISE_SEED = 20260101  # tracking: noise_seed
-CALIBRATION_HZ = (100.0, 1.0)  # tracking: F_AMPLITUDE_HZ, F_NOISE_HZ (Case 1's cells)
 #: Relative half-ranges of the plant variations: first resonance, delay, gain.
 VARIATION = {"resonance": 0.10, "delay": 0.20, "gain": 0.20}
 GRID_POINTS = (5, 3)  # points per varied parameter: full, quick
@@ -248,6 +266,8 @@ class Scorecard:
         Table VII RMS errors at :data:`TABLE_VII_HZ` [um].
     triangle_amplitude_um, noise_std_um : float
         The calibrated triangle amplitude and sensor noise used [um].
+    hysteresis_width_ratio : float
+        The virtual stage's hysteresis width ratio (0 on the linear stage) [-].
     robustness : Robustness or None
         Over plant variations; None when not asked for.
     linear : bool
@@ -274,6 +294,7 @@ class Scorecard:
     rms_um: tuple[float, ...]
     triangle_amplitude_um: float
     noise_std_um: float
+    hysteresis_width_ratio: float
     robustness: Robustness | None
     linear: bool
     quick: bool
@@ -338,7 +359,10 @@ class Scorecard:
             ScorecardRow("triangle_amplitude", self.triangle_amplitude_um, "um",
                          "calibrated on paper Case 1 (same for every controller)"),
             ScorecardRow("noise_std", self.noise_std_um, "um",
-                         "calibrated on paper Case 1 (same for every controller)")]
+                         "calibrated on paper Case 1 (same for every controller)"),
+            ScorecardRow("hysteresis_width_ratio", self.hysteresis_width_ratio, "1",
+                         "the virtual stage's actuator hysteresis, calibrated on paper Case 1 "
+                         "(same for every controller)")]
 
     def _robust_rows(self) -> list[ScorecardRow]:
         r = self.robustness
@@ -405,9 +429,6 @@ def score(loop: ResetLoop, *, plant=None, quick: bool = False, robustness=None,
         If the loop's base-linear closed loop is unstable (:class:`UnstableLoopError`),
         ``robustness`` is an int < 1 or an empty sequence, or ``map`` returns another
         number of results than plants.
-    FileNotFoundError
-        If ``expected/tracking.csv`` (the calibration's targets) cannot be found:
-        :func:`tracking_calibration`.
 
     Examples
     --------
@@ -421,7 +442,7 @@ def score(loop: ResetLoop, *, plant=None, quick: bool = False, robustness=None,
     >>> card.simulated_resets_max, card.predicted_resets_max
     (2.0, 2.0)
     >>> round(card.rms_um[5], 4)  # 100 Hz
-    0.0278
+    0.0292
     """
     if not isinstance(quick, bool):
         raise TypeError(f"quick must be a bool; got {describe(quick)}")
@@ -429,16 +450,16 @@ def score(loop: ResetLoop, *, plant=None, quick: bool = False, robustness=None,
         raise TypeError(f"map must be a callable map(function, items); got {describe(map)}")
     loop = _nominal(loop, plant)
     plants, scales = _variant_plants(loop.plant, robustness, quick)
-    cal = tracking_calibration()
+    stage = tracking_stage()
     fields = {**_margin_fields(loop), **_sensitivity_fields(loop, quick)}
     scan, reset_fields = _reset_fields(loop, quick)
     fields.update(reset_fields)
-    fields["rms_um"] = _table_vii(loop, cal.amplitude, cal.noise_std)
+    fields["rms_um"] = _table_vii(loop, stage)
     robust = (None if plants is None else
               _robustness(loop, plants, scales, scan, map))
-    return Scorecard(**fields, triangle_amplitude_um=cal.amplitude,
-                     noise_std_um=cal.noise_std, robustness=robust,
-                     linear=loop.reset is None, quick=quick)
+    return Scorecard(**fields, triangle_amplitude_um=stage.amplitude,
+                     noise_std_um=stage.noise_std, hysteresis_width_ratio=stage.width_ratio,
+                     robustness=robust, linear=loop.reset is None, quick=quick)
 
 
 def _rebuild(loop: ResetLoop, plant) -> ResetLoop:
@@ -534,69 +555,38 @@ def _reset_fields(loop: ResetLoop, quick: bool) -> tuple[NDArray, dict]:
         "resets_share_agreeing": agree}
 
 
-def _tracking_cell(dl, f_hz: float, amplitude: float, noise_std: float) -> float:
-    """One Table VII cell: RMS of ``e`` over the last whole periods (the tracking notebook's
-    ``cell``)."""
-    w = hz_to_rad(f_hz)
-    periods = signals.whole_periods(w, MIN_PERIODS, MIN_WINDOW_S)
-    res = experiment.tracking_run(dl, w, amplitude, periods=periods, settle=TRACKING_SETTLE_S,
-                                  noise_std=noise_std, seed=NOISE_SEED)
-    return float(signals.rms_over_periods(res.e, res.dt, w, periods))
-
-
-def _table_vii(loop: ResetLoop, amplitude: float, noise_std: float) -> tuple[float, ...]:
+def _table_vii(loop: ResetLoop, stage: VirtualStage) -> tuple[float, ...]:
+    """Table VII of ``loop`` on ``stage``, as the tracking notebook computes it."""
     dl = discretise(loop, SAMPLE_TIME)
-    return tuple(_tracking_cell(dl, f, amplitude, noise_std) for f in TABLE_VII_HZ)
+    return tuple(stage.rms(dl, f) for f in TABLE_VII_HZ)
 
 
-@functools.lru_cache(maxsize=4)
-def _calibration(expected: str | None) -> experiment.AmplitudeNoiseCalibration:
-    from .results import load_expected
-    from .stage import load_stage
+def tracking_stage(model: str = DEFAULT_MODEL) -> VirtualStage:
+    """The virtual stage every card's Table VII is measured on: the tracking notebook's.
 
-    cells = {e.quantity: e.value for e in load_expected("tracking", expected)
-             if e.artefact == "Table VII" and e.case == 1}
-    dl = discretise(paper_case(1, load_stage()), SAMPLE_TIME)
-    f_a, f_n = CALIBRATION_HZ
-    return experiment.calibrate_amplitude_noise(
-        lambda a, s: _tracking_cell(dl, f_a, a, s), lambda a, s: _tracking_cell(dl, f_n, a, s),
-        cells[f"rms_error_at_{f_a:g}hz"], cells[f"rms_error_at_{f_n:g}hz"])
-
-
-def tracking_calibration(expected: Path | str | None = None
-                         ) -> experiment.AmplitudeNoiseCalibration:
-    """The tracking notebook's triangle amplitude and sensor noise (computed once, then cached).
-
-    :func:`resetlab.experiment.calibrate_amplitude_noise` on paper Case 1 on the calibrated
-    stage (:func:`resetlab.paper.load_stage`), at 30 us, with Table VII's Case 1 cells at
-    100 Hz (amplitude) and 1 Hz (noise) as targets: the same runs (triangles, settle 0.2 s, at
-    least 2 periods and 0.2 s, noise seed 20260101) and the same inputs as the notebook, so
-    the same numbers. They describe the paper's experiment, not a controller: every card
-    uses them, whatever its loop or plant.
+    The recorded :func:`resetlab.paper.virtual_stage.load_virtual_stage` of ``model`` (default
+    the hysteresis stage): the triangle amplitude, the actuator's hysteresis and the sensor
+    noise calibrated on paper Case 1, which the tracking notebook recomputes and checks. They
+    describe the paper's experiment, not a controller: every card uses them, whatever its loop
+    or plant (package data: no checkout needed).
 
     Parameters
     ----------
-    expected : path, optional
-        The folder holding ``tracking.csv``; default ``expected/`` of the checkout
-        (:func:`resetlab.paper.results.find_root`).
+    model : str
+        ``"hysteresis"`` (default) or ``"linear"``.
 
     Returns
     -------
-    resetlab.experiment.AmplitudeNoiseCalibration
-
-    Raises
-    ------
-    FileNotFoundError
-        If the checkout or the file cannot be found.
+    resetlab.paper.virtual_stage.VirtualStage
 
     Examples
     --------
-    >>> from resetlab.paper.scorecard import tracking_calibration
-    >>> cal = tracking_calibration()
-    >>> round(cal.amplitude, 5), round(1e3 * cal.noise_std, 4)  # [um], [nm]
-    (0.13158, 0.9579)
+    >>> from resetlab.paper.scorecard import tracking_stage
+    >>> st = tracking_stage()
+    >>> st.model, round(1e3 * st.amplitude, 1), round(1e3 * st.noise_std, 2)  # [nm]
+    ('hysteresis', 119.2, 0.83)
     """
-    return _calibration(None if expected is None else str(expected))
+    return load_virtual_stage(model)
 
 
 # -- robustness -----------------------------------------------------------------------------------
@@ -803,6 +793,339 @@ def write_scorecards_csv(cards: Mapping[str, Scorecard], path: Path | str) -> Pa
     return path
 
 
+# -- the scorecard notebook: its controller file and its targets ----------------------------------
+#: The scorecard notebook's default controller, inside its output folder: Case 8, as the
+#: ``design`` notebook writes it there.
+DEFAULT_SPEC = "results/design_case8.json"
+#: Artefact of the targets that check each paper case's card against the notebooks' results.
+AGREEMENT = "scorecard vs notebooks"
+#: Artefact of the targets that hold only for the default controller, Case 8.
+DEFAULT_SPEC_ARTEFACT = "Case 8 (default spec)"
+#: The notebooks a paper case's card is compared with, and the measures each gives.
+AGREEMENT_SOURCES = {"open_loop": "omega_b, PM, GM (Table VI)",
+                     "closed_loop": "omega_c (Table VI)",
+                     "tracking": "Table VII and its calibration",
+                     "multiple_reset": "resets per period over 20-300 Hz"}
+
+
+def resolve_spec(spec_path: str, out_dir: Path | str) -> Path:
+    """The controller file the scorecard notebook scores.
+
+    Parameters
+    ----------
+    spec_path : str
+        ``""``: Case 8, :data:`DEFAULT_SPEC` inside ``out_dir`` (the ``design`` notebook's
+        output in the same folder); any other value: that file, a relative path taken from
+        the working directory (the repository root under the runner and ``make``).
+    out_dir : path
+        The notebook's output folder.
+
+    Returns
+    -------
+    pathlib.Path
+        The file, absolute.
+
+    Raises
+    ------
+    TypeError
+        If ``spec_path`` is not a str.
+    FileNotFoundError
+        If the file does not exist (the message gives the path looked at and, for the
+        default, which notebook writes it).
+    """
+    if not isinstance(spec_path, str):
+        raise TypeError(f"spec_path must be a str (a controller file, or '' for Case 8); got "
+                        f"{describe(spec_path)}")
+    if not spec_path:
+        path = (Path(out_dir) / DEFAULT_SPEC).resolve()
+        if not path.is_file():
+            raise FileNotFoundError(
+                f"spec_path='' (the default) scores Case 8 from {path}, which does not exist: "
+                f"the design notebook writes it; run it into the same output folder first "
+                f"(make nb-design, or python -m resetlab.paper.runner design --out-dir "
+                f"{Path(out_dir)}), or give spec_path a controller file")
+        return path
+    path = Path(spec_path).resolve()
+    if not path.is_file():
+        where = "" if Path(spec_path).is_absolute() else f" (relative to {Path.cwd()})"
+        raise FileNotFoundError(f"spec_path={spec_path!r}: no such file {path}{where}; give a "
+                                "controller file (resetlab.paper.spec), or '' for Case 8")
+    return path
+
+
+def check_inputs(out_dir: Path | str, *, quick: bool, design: bool) -> None:
+    """Check, before any scoring, that the scorecard notebook's targets can be compared.
+
+    The results of the notebooks :func:`agreement_rows` compares with must be in
+    ``out_dir``, ``multiple_reset``'s from a run in the same mode as ``quick`` (its
+    20-300 Hz scan has 60 points, 12 when quick), and, when ``design``, the ``design``
+    notebook's results (:func:`default_spec_rows`).
+
+    Parameters
+    ----------
+    out_dir : path
+        The notebook's output folder.
+    quick : bool
+        The mode the cards will be scored in.
+    design : bool
+        Whether the default controller's targets (Case 8) will be compared too.
+
+    Raises
+    ------
+    TypeError
+        If ``quick`` or ``design`` is not a bool.
+    FileNotFoundError
+        If a notebook's results (or the executed ``multiple_reset``) are missing, naming
+        the file and the notebook to run.
+    ValueError
+        If ``multiple_reset`` ran in the other mode.
+    """
+    for name, value in (("quick", quick), ("design", design)):
+        if not isinstance(value, bool):
+            raise TypeError(f"{name} must be a bool; got {describe(value)}")
+    out = Path(out_dir)
+    if not out.is_dir():
+        raise FileNotFoundError(f"{out} is not a folder: the scorecard reads the notebooks' "
+                                "results from their output folder (results/<stem>.csv)")
+    for stem in (*AGREEMENT_SOURCES, *(("design",) if design else ())):
+        _notebook_results(out, stem)
+    _check_mode(out, quick)
+
+
+def _check_mode(out: Path, quick: bool) -> None:
+    theirs = _notebook_quick(out, "multiple_reset")
+    if theirs != quick:
+        n = SCAN_HZ[3] if theirs else SCAN_HZ[2]
+        raise ValueError(
+            f"results/multiple_reset.csv in {out} comes from a run with quick={theirs} (its "
+            f"20-300 Hz scan has {n} points) and the cards are scored with quick={quick}: "
+            "their resets per period cannot be compared; run multiple_reset and the "
+            "scorecard in one mode")
+
+
+def _notebook_results(out: Path, stem: str) -> dict:
+    """``{key: ResultRow}`` of ``<out>/results/<stem>.csv``."""
+    from .results import read_results
+
+    path = out / "results" / f"{stem}.csv"
+    if not path.is_file():
+        raise FileNotFoundError(
+            f"no results of the {stem} notebook at {path}: the scorecard's targets compare "
+            f"with them; run {stem} into the same output folder first (make nb-{stem}, or "
+            f"python -m resetlab.paper.runner {stem} --out-dir {out})")
+    return {r.key: r for r in read_results(path)}
+
+
+def _notebook_value(results: dict, key: tuple[str, int, str], stem: str) -> float:
+    if key not in results:
+        raise ValueError(f"results/{stem}.csv has no row {key}: the {stem} notebook no longer "
+                         "writes what the scorecard compares with")
+    return results[key].value
+
+
+def _notebook_quick(out: Path, stem: str) -> bool:
+    """The ``quick`` a notebook's results in ``out`` were made with (its executed copy's
+    papermill parameters; the notebook's default when not given)."""
+    from .runner import declared_parameters
+
+    path = out / "notebooks" / f"{stem}.ipynb"
+    if not path.is_file():
+        raise FileNotFoundError(
+            f"no executed {stem} notebook at {path}: the scorecard reads from it whether "
+            f"results/{stem}.csv comes from a quick run; run {stem} with the runner into the "
+            f"same output folder (make nb-{stem})")
+    meta = json.loads(path.read_text(encoding="utf-8")).get("metadata", {}).get("papermill")
+    if meta is None:
+        raise ValueError(f"{path} holds no papermill metadata: run {stem} with the runner "
+                         "(python -m resetlab.paper.runner), which records its parameters")
+    return bool(meta.get("parameters", {}).get("quick", declared_parameters(stem)["quick"]))
+
+
+def _paper_cards(cards: Mapping[str, Scorecard]) -> dict[int, Scorecard]:
+    cards = _check_cards(cards)
+    missing = [f"Case {k}" for k in range(1, 8) if f"Case {k}" not in cards]
+    if missing:
+        raise ValueError(f"cards must hold the paper's 'Case 1' ... 'Case 7' "
+                         f"(score_beside_cases); missing {missing}")
+    return {k: cards[f"Case {k}"] for k in range(1, 8)}
+
+
+def agreement_rows(cards: Mapping[str, Scorecard], out_dir: Path | str) -> list:
+    """The card of each paper case against the notebooks' own results for it.
+
+    For Cases 1-7: the card's omega_b, PM and GM minus ``open_loop``'s Table VI values,
+    its omega_c minus ``closed_loop``'s, the largest relative difference of its nine
+    Table VII RMS errors to ``tracking``'s; for the cases ``multiple_reset`` scans (4-7),
+    its largest simulated and predicted resets per period over 20-300 Hz and the share of
+    the scan where they agree, minus the notebook's; and (case 0) the relative difference of
+    the triangle amplitude and sensor noise to ``tracking``'s calibration. Each is 0 when
+    the scorecard measures as the notebooks do (module docstring).
+
+    Parameters
+    ----------
+    cards : mapping of str to Scorecard
+        Holding ``"Case 1"`` ... ``"Case 7"`` (:func:`score_beside_cases`).
+    out_dir : path
+        The folder holding the notebooks' ``results/`` (and ``notebooks/``, whose executed
+        ``multiple_reset`` says whether its scan was quick).
+
+    Returns
+    -------
+    list of resetlab.paper.results.ResultRow
+        Artefact :data:`AGREEMENT`; quantities ``<measure>_difference`` in the measure's
+        unit, ``..._relative_difference`` and the reset rows in ``1``.
+
+    Raises
+    ------
+    TypeError, ValueError
+        If ``cards`` is not a mapping of str to Scorecard or lacks a paper case; if a
+        notebook's results lack a row compared; if ``multiple_reset`` ran in another mode
+        than the cards (its 20-300 Hz scan has 60 points, 12 when quick).
+    FileNotFoundError
+        If a notebook's results (or the executed ``multiple_reset``) are not in ``out_dir``.
+    """
+    paper = _paper_cards(cards)
+    out = Path(out_dir)
+    res = {stem: _notebook_results(out, stem) for stem in AGREEMENT_SOURCES}
+    rows = []
+    for k, card in paper.items():
+        rows += _margin_agreement(k, card, res["open_loop"], res["closed_loop"])
+        rows.append(_tracking_agreement(k, card, res["tracking"]))
+    rows += _calibration_agreement(paper[1], res["tracking"])
+    rows += _reset_agreement(paper, res["multiple_reset"], out)
+    return rows
+
+
+_DIGITS = {"Hz": "4f", "deg": "4f", "dB": "4f"}
+
+
+def _margin_agreement(k: int, card: Scorecard, ol: dict, cl: dict) -> list:
+    from .results import result
+
+    rows = []
+    for q, ours, stem, res in (("omega_b", card.omega_b_hz, "open_loop", ol),
+                               ("pm", card.pm_deg, "open_loop", ol),
+                               ("gm", card.gm_db, "open_loop", ol),
+                               ("omega_c", card.omega_c_hz, "closed_loop", cl)):
+        theirs = _notebook_value(res, ("Table VI", k, q), stem)
+        unit = {"omega_b": "Hz", "pm": "deg", "gm": "dB", "omega_c": "Hz"}[q]
+        rows.append(result(AGREEMENT, k, f"{q}_difference", ours - theirs, unit,
+                           f"card {ours:.{_DIGITS[unit]}} {unit}, {stem} notebook (Table VI) "
+                           f"{theirs:.{_DIGITS[unit]}} {unit}"))
+    return rows
+
+
+def _tracking_agreement(k: int, card: Scorecard, tr: dict) -> object:
+    from .results import result
+
+    theirs = [_notebook_value(tr, ("Table VII", k, f"rms_error_at_{f:g}hz"), "tracking")
+              for f in TABLE_VII_HZ]
+    rel = [abs(o / t - 1.0) for o, t in zip(card.rms_um, theirs, strict=True)]
+    i = int(np.argmax(rel))
+    return result(AGREEMENT, k, "rms_error_max_relative_difference", rel[i], "1",
+                  f"largest over the nine Table VII cells, at {TABLE_VII_HZ[i]:g} Hz: card "
+                  f"{card.rms_um[i]:.6g} um, tracking notebook {theirs[i]:.6g} um")
+
+
+def _calibration_agreement(card: Scorecard, tr: dict) -> list:
+    from .results import result
+
+    rows = []
+    for q, ours in (("triangle_amplitude", card.triangle_amplitude_um),
+                    ("noise_std", card.noise_std_um),
+                    ("hysteresis_width_ratio", card.hysteresis_width_ratio)):
+        theirs = _notebook_value(tr, ("calibration", 1, q), "tracking")
+        diff = abs(ours - theirs) / abs(theirs) if theirs else abs(ours - theirs)
+        rows.append(result(AGREEMENT, 0, f"{q}_relative_difference", diff,
+                           "1", f"every card's (tracking_stage) {ours:.6g}, tracking "
+                           f"notebook's {theirs:.6g}"))
+    return rows
+
+
+def _reset_agreement(paper: dict[int, Scorecard], mr: dict, out: Path) -> list:
+    from .results import result
+
+    scanned = sorted({case for (art, case, _) in mr if art == "resets_scan" and case in paper})
+    modes = {c.quick for c in paper.values()}
+    if len(modes) != 1:
+        raise ValueError("cards: the paper cases were scored in different modes (quick and "
+                         "not); score them together (score_beside_cases)")
+    _check_mode(out, modes.pop())
+    rows = []
+    for k in scanned:
+        card = paper[k]
+        for q, ours in (("max_simulated_resets_per_period", card.simulated_resets_max),
+                        ("max_predicted_resets_per_period", card.predicted_resets_max),
+                        ("share_agreeing", card.resets_share_agreeing)):
+            theirs = _notebook_value(mr, ("resets_scan", k, q), "multiple_reset")
+            rows.append(result(AGREEMENT, k, f"{q}_difference", ours - theirs, "1",
+                               f"card {ours:.4g}, multiple_reset notebook {theirs:.4g} "
+                               f"({SCAN_HZ[0]:g}-{SCAN_HZ[1]:g} Hz)"))
+    return rows
+
+
+def default_spec_rows(card: Scorecard, out_dir: Path | str) -> list:
+    """Case 8's card against the ``design`` notebook's results, and the design's constraints
+    checked on the card.
+
+    The card's omega_b, PM and GM minus ``results/design.csv``'s (the design's refined
+    check); and, as verdicts (1: holds), PM >= 60 deg, GM >= 6 dB, peak ``|S_er,1|`` <= 6 dB
+    (on the sensitivity notebook's grid), and at most two resets per period over 20-300 Hz,
+    simulated and predicted (no frequency of the scan with more than two). Meaningful only
+    for the default controller (:data:`DEFAULT_SPEC`, the design notebook's Case 8).
+
+    Parameters
+    ----------
+    card : Scorecard
+        Case 8's card.
+    out_dir : path
+        The folder holding the design notebook's ``results/design.csv``.
+
+    Returns
+    -------
+    list of resetlab.paper.results.ResultRow
+        Artefact :data:`DEFAULT_SPEC_ARTEFACT`, case 8.
+
+    Raises
+    ------
+    TypeError
+        If ``card`` is not a Scorecard.
+    FileNotFoundError
+        If ``results/design.csv`` is not in ``out_dir``.
+    ValueError
+        If it lacks a row compared.
+    """
+    from .results import result
+
+    if not isinstance(card, Scorecard):
+        raise TypeError(f"card must be a Scorecard; got {describe(card)}")
+    design = _notebook_results(Path(out_dir), "design")
+    rows = []
+    for q, ours, unit in (("omega_b", card.omega_b_hz, "Hz"), ("pm", card.pm_deg, "deg"),
+                          ("gm", card.gm_db, "dB")):
+        theirs = _notebook_value(design, ("design", 8, q), "design")
+        rows.append(result(DEFAULT_SPEC_ARTEFACT, 8, f"{q}_difference_to_design",
+                           ours - theirs, unit, f"card {ours:.4f} {unit}, design notebook "
+                           f"{theirs:.4f} {unit} (refined on its own grid)"))
+    band = f"over {SCAN_HZ[0]:g}-{SCAN_HZ[1]:g} Hz"
+    checks = (
+        ("pm_at_least_60deg", card.pm_deg >= PM_MIN_DEG,
+         f"PM {card.pm_deg:.2f} deg, bound {PM_MIN_DEG:g} deg"),
+        ("gm_at_least_6db", card.gm_db >= GM_MIN_DB,
+         f"GM {card.gm_db:.2f} dB, bound {GM_MIN_DB:g} dB"),
+        ("peak_s_er1_at_most_6db", card.peak_s_er1_db <= S_PEAK_MAX_DB,
+         f"peak |S_er,1| {card.peak_s_er1_db:.2f} dB on the sensitivity grid, bound "
+         f"{S_PEAK_MAX_DB:g} dB"),
+        ("simulated_resets_at_most_2_per_period", card.simulated_resets_max <= 2.0,
+         f"largest simulated count {card.simulated_resets_max:g} {band}"),
+        ("predicted_resets_at_most_2_per_period", card.predicted_resets_max <= 2.0,
+         f"largest predicted count {card.predicted_resets_max:g} {band}, {N_HARMONICS} "
+         "harmonics"))
+    rows += [result(DEFAULT_SPEC_ARTEFACT, 8, q, 1.0 if ok else 0.0, "verdict", note)
+             for q, ok, note in checks]
+    return rows
+
+
 # -- command line -------------------------------------------------------------------------------
 def score_beside_cases(specs: Sequence[Path | str] = (), *, quick: bool = False,
                        map: Callable = builtins.map) -> dict[str, Scorecard]:  # noqa: A002
@@ -870,7 +1193,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"scorecard: {exc}")
         return 2
     print(scorecard_table(cards))
-    print(write_scorecards_csv(cards, out / "results" / "scorecard.csv"))
+    print(write_scorecards_csv(cards, out / "results" / "scorecard_cards.csv"))
     for path in save_figure(scorecard_figure(cards), out, "scorecard", "cards", close=True):
         print(path)
     return 0

@@ -32,6 +32,15 @@ step). How it is fast:
   (and finiteness) every :data:`CHECK_EVERY` steps and at its end; when a check fails it
   replays those steps from the last good check, checking each one, so the failing step
   and the state magnitude reported are exactly those of a check at every step.
+- **An input-nonlinearity variant.** With a Prandtl-Ishlinskii operator between ``u`` and
+  the plant (``nonlinearity`` of :func:`run`), each pattern gets a second generated function
+  (key suffix ``-pi``): after the reset the plant's input ``u_p = Phi(u)`` is computed, play
+  by play, and ``u_p - u`` enters the state update through the input-disturbance column, so
+  the plant sees ``u_p`` while the controllers' equations are untouched. The plays are part
+  of the checked state (restored on a replay). The variant without the operator is the
+  code of the previous template line for line; with the identity operator (no plays, unit
+  weights) the variant gives the same numbers bit for bit (it adds exactly 0). The slot
+  costs about twice the step of the paper's loop for 64 plays (``make bench``).
 - **Threads, not OpenMP.** A single run executes in the calling thread. Many runs are
   split into chunks and run by a pool of Python threads (the kernel releases the GIL),
   one per core: nothing spin-waits when a parallel region ends, so a call costs the
@@ -66,7 +75,7 @@ __all__ = ["CHECK_EVERY", "PackedLoop", "cache_dir", "pack", "run"]
 CHECK_EVERY = 64
 
 #: Version of the generated source: part of its hash, so a change recompiles.
-_TEMPLATE_VERSION = "5"
+_TEMPLATE_VERSION = "6"
 
 #: Below this many steps in one call, the runs execute in the calling thread.
 _PARALLEL_MIN_STEPS = 50_000
@@ -159,7 +168,8 @@ def _layout(m: ClosedLoopMatrices) -> _Layout:
 
 def _key(m: ClosedLoopMatrices) -> str:
     """Hash of the pattern: sizes, reset position, whether the jump has its own ``e_r`` row,
-    and the nonzero masks of the stacked ``[F; H F]``, ``[G; H G]`` and ``J``."""
+    and the nonzero masks of the stacked ``[F; H F]``, ``[G; H G]`` and ``J`` (the variant
+    with an input nonlinearity appends ``-pi`` to it, :func:`run`)."""
     h = hashlib.sha256(f"{_TEMPLATE_VERSION} {m.n_states} {m.reset_start} "
                        f"{m.reset_states} {int(_needs_er(m))}".encode())
     mats = _stacked(m)
@@ -171,7 +181,8 @@ def _key(m: ClosedLoopMatrices) -> str:
 # -- the generated source -----------------------------------------------------------------
 _SIGNATURE = ("void(f8[:, ::1], f8[:, :, ::1], f8[:, :, ::1], f8[:, ::1], f8[:, ::1], "
               "i8[::1], i8[::1], i8[::1], i8[::1], f8[::1], f8[::1], f8[::1], f8, "
-              "f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], i8[::1], i8[::1], i8[::1], f8[::1])")
+              "f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], i8[::1], i8[::1], i8[::1], f8[::1], "
+              "f8[::1], f8[::1], f8[::1], f8[::1])")
 
 
 def _sum(parts: list[str]) -> str:
@@ -191,9 +202,12 @@ def _block(terms, cols) -> str | None:
     return _sum(halves) if halves else None
 
 
-def _source(lay: _Layout, cache: bool) -> str:
+def _source(lay: _Layout, cache: bool, act: bool = False) -> str:
     """Python source of the kernel of one pattern (the docstring of :func:`run` says what it
-    computes); every size and index is a literal."""
+    computes); every size and index is a literal. With ``act`` the plant's input passes
+    through the Prandtl-Ishlinskii operator of the arguments ``thr, wts, apar`` (the input
+    disturbance column carries ``Phi(u) - u``); without it those arguments are not read
+    and the code is the one of the previous template, line for line."""
     n, r0, nr, no = lay.n, lay.r0, lay.nr, lay.no
     names = _OUT + ("er",) * (no - 5)
     e_r = "er" if no > 5 else "e"  # the reset element's input
@@ -203,18 +217,24 @@ def _source(lay: _Layout, cache: bool) -> str:
         lines.append(" " * indent + text)
 
     emit(0, f'"""resetlab kernel, generated (template {_TEMPLATE_VERSION}): n={n}, r0={r0}, '
-            f'nr={nr}{", e_r" if no > 5 else ""}."""')
+            f'nr={nr}{", e_r" if no > 5 else ""}{", input nonlinearity" if act else ""}."""')
     emit(0, "import numba")
     emit(0, "import numpy as np")
     emit(0, "")
     emit(0, "")
     emit(0, f'@numba.njit("{_SIGNATURE}", cache={cache}, nogil=True, error_model="numpy")')
     emit(0, "def run(V, T, M, h, gam, run_loop, offset, length, runs, R, Nz, Dz, bound,")
-    emit(0, "        Y, E, ES, UR, U, RIDX, NRES, fail_step, fail_norm):")
+    emit(0, "        Y, E, ES, UR, U, RIDX, NRES, fail_step, fail_norm, thr, wts, apar, UP):")
     emit(4, "use_n = Nz.shape[0] > 0")
     emit(4, "use_d = Dz.shape[0] > 0")
     emit(4, "use_nd = use_n or use_d")
     emit(4, f"cp = np.zeros({n + no + 2})")
+    if act:  # the operator's plays, and their copy at the last good check
+        emit(4, "npl = thr.shape[0]")
+        emit(4, "plays = np.zeros(npl)")
+        emit(4, "cpl = np.zeros(npl)")
+        emit(4, "lw = apar[0]")
+        emit(4, "ag = apar[1]")
     emit(4, "for q in range(runs.shape[0]):")
     emit(8, "i = runs[q]")
     emit(8, "li = run_loop[i]")
@@ -236,6 +256,10 @@ def _source(lay: _Layout, cache: bool) -> str:
     emit(8, "kc = k0")  # last good check: the state after step kc - 1 is in cp
     emit(8, f"for j in range({n + no + 2}):")
     emit(12, "cp[j] = 0.0")
+    if act:
+        emit(8, "for p in range(npl):")
+        emit(12, "plays[p] = 0.0")
+        emit(12, "cpl[p] = 0.0")
     emit(8, f"every = {CHECK_EVERY}")
     emit(8, "fail_step[i] = -1")
     emit(8, "fail_norm[i] = 0.0")
@@ -276,9 +300,30 @@ def _source(lay: _Layout, cache: bool) -> str:
         emit(ind, "prev = s")
     for nm, arr in zip(_OUT, ("Y", "E", "ES", "UR", "U"), strict=True):
         emit(ind, f"{arr}[k] = {nm}")
+    if act:
+        # the plant's input u_p = gain (lw u + sum_p w_p play_p), plays clamped to
+        # [u - r_p, u + r_p] in index order; the disturbance column carries u_p - u
+        emit(ind, "acc = lw * u")
+        emit(ind, "for p in range(npl):")
+        emit(ind + 4, "pp = plays[p]")
+        emit(ind + 4, "plo = u - thr[p]")
+        emit(ind + 4, "if pp < plo:")
+        emit(ind + 8, "pp = plo")
+        emit(ind + 4, "else:")
+        emit(ind + 8, "phi = u + thr[p]")
+        emit(ind + 8, "if pp > phi:")
+        emit(ind + 12, "pp = phi")
+        emit(ind + 4, "plays[p] = pp")
+        emit(ind + 4, "acc += wts[p] * pp")
+        emit(ind, "up = ag * acc")
+        emit(ind, "UP[k] = up")
+        emit(ind, "w2 = w2 + (up - u)")
     # the sweep: za+ = [F; H F] z + [G; H G] w, row by row in the column sweep's order
     with_start = [i for i in range(n + no) if lay.start_nd[i]]
-    if with_start:
+    if with_start and act:  # w2 carries the operator's part at every step
+        for i in with_start:
+            emit(ind, f"a{i} = {_sum(_products(lay.start_nd[i]))}")
+    elif with_start:
         emit(ind, "if use_nd:")
         for i in with_start:
             emit(ind + 4, f"a{i} = {_sum(_products(lay.start_nd[i]))}")
@@ -313,6 +358,9 @@ def _source(lay: _Layout, cache: bool) -> str:
         emit(ind + 8, f"h{o} = cp[{n + o}]")
     emit(ind + 8, f"prev = cp[{n + no}]")
     emit(ind + 8, f"nres = int(cp[{n + no + 1}])")
+    if act:
+        emit(ind + 8, "for p in range(npl):")
+        emit(ind + 12, "plays[p] = cpl[p]")
     emit(ind + 8, "k = kc")
     emit(ind + 8, "every = 1")
     emit(ind + 8, "continue")
@@ -322,6 +370,9 @@ def _source(lay: _Layout, cache: bool) -> str:
         emit(ind + 4, f"cp[{n + o}] = h{o}")
     emit(ind + 4, f"cp[{n + no}] = prev")
     emit(ind + 4, f"cp[{n + no + 1}] = nres")
+    if act:
+        emit(ind + 4, "for p in range(npl):")
+        emit(ind + 8, "cpl[p] = plays[p]")
     emit(ind + 4, "kc = k")
     emit(8, "NRES[i] = nres")
     return "\n".join(lines) + "\n"
@@ -387,15 +438,16 @@ def _write_once(path: Path, text: str) -> None:
             os.unlink(tmp)
 
 
-def _compile(key: str, lay: _Layout):
+def _compile(key: str, lay: _Layout, act: bool):
     folder = cache_dir()
     name = f"resetlab_kernel_{key}"
     if folder is None:
         namespace: dict = {"__name__": name}
-        exec(compile(_source(lay, cache=False), f"<{name}>", "exec"), namespace)  # noqa: S102
+        exec(compile(_source(lay, cache=False, act=act), f"<{name}>", "exec"),  # noqa: S102
+             namespace)
         return namespace["run"]
     path = folder / f"{name}.py"
-    _write_once(path, _source(lay, cache=True))
+    _write_once(path, _source(lay, cache=True, act=act))
     spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module  # numba's cache finds the module by its name
@@ -403,13 +455,15 @@ def _compile(key: str, lay: _Layout):
     return module.run
 
 
-def _function(key: str, lay: _Layout):
+def _function(key: str, lay: _Layout, act: bool = False):
+    """The compiled kernel of pattern ``key`` (``key-pi``: with the input nonlinearity)."""
+    key = f"{key}-pi" if act else key
     fn = _FUNCTIONS.get(key)
     if fn is None:
         with _LOCK:
             fn = _FUNCTIONS.get(key)
             if fn is None:
-                fn = _FUNCTIONS[key] = _compile(key, lay)
+                fn = _FUNCTIONS[key] = _compile(key, lay, act)
     return fn
 
 
@@ -508,7 +562,9 @@ def _chunks(runs: NDArray, length: NDArray, count: int) -> list[NDArray]:
 def run(loops: Sequence[PackedLoop], run_loop: NDArray, offset: NDArray, length: NDArray,
         R: NDArray, Nz: NDArray, Dz: NDArray, bound: float, Y: NDArray, E: NDArray,
         ES: NDArray, UR: NDArray, U: NDArray, RIDX: NDArray, NRES: NDArray,
-        fail_step: NDArray, fail_norm: NDArray, threads: int | None = None) -> None:
+        fail_step: NDArray, fail_norm: NDArray, threads: int | None = None,
+        nonlinearity: tuple[NDArray, NDArray, float, float] | None = None,
+        UP: NDArray | None = None) -> None:
     """Run every reference through its loop; the outputs are written in place.
 
     Run ``i`` uses loop ``loops[run_loop[i]]`` on the samples ``offset[i]`` to
@@ -542,6 +598,16 @@ def run(loops: Sequence[PackedLoop], run_loop: NDArray, offset: NDArray, length:
         finite (-1 if none), and the largest state magnitude then (inf if not finite).
     threads : int, optional
         Worker threads for many runs (default: one per core, or ``NUMBA_NUM_THREADS``).
+    nonlinearity : tuple, optional
+        ``(thresholds, weights, linear_weight, gain)`` of a Prandtl-Ishlinskii operator
+        between ``u`` and the plant, the same for every run: after the reset, the
+        plant's input is ``u_p = gain (linear_weight u + sum_p weights[p] play_p)`` with
+        every play clamped to ``[u - thresholds[p], u + thresholds[p]]`` (from 0 at the
+        run's start; summed in index order), and ``u_p - u`` is added to the input
+        disturbance of the state update (not to the outputs of that sample: ``u`` is the
+        commanded input). With it, ``UP`` (flat, written) receives ``u_p``.
+    UP : ndarray, optional
+        Flat plant input ``u_p``, written when ``nonlinearity`` is given.
     """
     run_loop = np.ascontiguousarray(run_loop, dtype=np.int64)
     offset = np.ascontiguousarray(offset, dtype=np.int64)
@@ -549,10 +615,21 @@ def run(loops: Sequence[PackedLoop], run_loop: NDArray, offset: NDArray, length:
     groups: dict[str, list[int]] = {}
     for li, p in enumerate(loops):
         groups.setdefault(p.key, []).append(li)
+    act = nonlinearity is not None
+    if act:
+        thr, wts, lw, gain = nonlinearity
+        tail = (np.array(thr, dtype=float), np.array(wts, dtype=float),  # writable copies
+                np.array([float(lw), float(gain)]), UP)
+        if UP is None or UP.shape != R.shape or tail[0].shape != tail[1].shape:
+            raise ValueError("nonlinearity needs UP of the references' shape and as many "
+                             "weights as thresholds")
+    else:
+        empty = np.zeros(0)
+        tail = (empty, empty, np.ones(2), empty)
     tasks = []
     for key, members in groups.items():
         first = loops[members[0]]
-        fn = _function(key, _LAYOUTS[key])
+        fn = _function(key, _LAYOUTS[key], act)
         local = np.full(len(loops), -1, dtype=np.int64)
         local[members] = np.arange(len(members))
         q = first.gamma.size
@@ -568,7 +645,7 @@ def run(loops: Sequence[PackedLoop], run_loop: NDArray, offset: NDArray, length:
                 local[run_loop], offset, length)
         runs = np.flatnonzero(local[run_loop] >= 0).astype(np.int64)
         tasks.append((fn, args, runs))
-    rest = (R, Nz, Dz, float(bound), Y, E, ES, UR, U, RIDX, NRES, fail_step, fail_norm)
+    rest = (R, Nz, Dz, float(bound), Y, E, ES, UR, U, RIDX, NRES, fail_step, fail_norm, *tail)
     threads = _threads() if threads is None else max(1, int(threads))
     if threads == 1 or run_loop.size == 1 or int(length.sum()) < _PARALLEL_MIN_STEPS:
         for fn, args, runs in tasks:

@@ -12,6 +12,11 @@ largest state magnitude exceeds :data:`DIVERGENCE_BOUND` or is not finite
 raises :class:`SimulationDivergedError`. The sample time is explicit: it is
 the discretised loop's, or ``dt`` when a continuous loop is given.
 
+Stage effects beyond the linear plant: ``input_nonlinearity`` puts an actuator hysteresis
+(a :class:`resetlab.PrandtlIshlinskii` operator) between the commanded input ``u`` and the
+plant, which is then driven by ``u_p = Phi(u)`` (recorded as ``u_p``); ``noise`` takes the
+measurement noise as samples, e.g. coloured noise from :func:`resetlab.noise_from_psd`.
+
 Discretise once, simulate many times: :func:`resetlab.sim.discretise` returns the
 reusable :class:`~resetlab.sim.discrete.DiscreteLoop`. A continuous ResetLoop (DualLoop
 included) is accepted too; it is discretised through a small cache keyed by its class
@@ -29,6 +34,7 @@ from __future__ import annotations
 import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import control as ct
 import numpy as np
@@ -37,6 +43,9 @@ from numpy.typing import ArrayLike, NDArray
 from .._validate import describe, finite_scalar, positive_scalar, siso_lti
 from ..loop import ResetLoop
 from ..reset import ResetElement
+
+if TYPE_CHECKING:
+    from ..hysteresis import PrandtlIshlinskii
 from . import kernel
 from .discrete import DiscreteLoop, _assemble, _discretise_cached, _empty_plant, _tustin
 
@@ -110,6 +119,9 @@ class SimulationResult:
         Sample time [s].
     has_reset : bool
         False for a linear loop (``reset=None``).
+    u_p : ndarray or None
+        The plant's actual input ``Phi(u)`` when the run had an input nonlinearity
+        (``input_nonlinearity`` of :func:`simulate`), else None (the plant's input is ``u``).
     """
 
     t: NDArray[np.float64]
@@ -123,6 +135,7 @@ class SimulationResult:
     reset_times: NDArray[np.float64]
     dt: float
     has_reset: bool
+    u_p: NDArray[np.float64] | None = None
 
 
 def _reference(reference: ArrayLike, name: str, ndim: int) -> NDArray[np.float64]:
@@ -190,45 +203,71 @@ def _noise(noise_std: float, seed, shape: tuple) -> NDArray[np.float64]:
     return rng.normal(0.0, std, size=shape)
 
 
-def _disturbance(disturbance: ArrayLike | None, shape: tuple) -> NDArray[np.float64]:
+def _noise_arg(noise: ArrayLike | None, noise_std: float, seed, shape: tuple
+               ) -> NDArray[np.float64]:
+    """The measurement noise: the samples given (``noise``), or drawn (``noise_std``)."""
+    if noise is None:
+        return _noise(noise_std, seed, shape)
+    if finite_scalar(noise_std, "noise_std") != 0:
+        raise ValueError(f"give the noise either as samples (noise) or as a level (noise_std), "
+                         f"not both; got noise_std={noise_std!r} with noise samples")
+    return _disturbance(noise, shape, "noise")
+
+
+def _nonlinearity(obj) -> tuple | None:
+    """The kernel's ``(thresholds, weights, linear_weight, gain)`` of an input nonlinearity."""
+    if obj is None:
+        return None
+    from ..hysteresis import PrandtlIshlinskii
+    if not isinstance(obj, PrandtlIshlinskii):
+        raise TypeError("input_nonlinearity must be None or a resetlab.PrandtlIshlinskii "
+                        f"operator; got {describe(obj)}")
+    return (obj.thresholds, obj.weights, obj.linear_weight, obj.gain)
+
+
+def _disturbance(disturbance: ArrayLike | None, shape: tuple, name: str = "disturbance"
+                 ) -> NDArray[np.float64]:
     if disturbance is None:
         return np.zeros((0, 0))
-    d = _reference(disturbance, "disturbance", np.ndim(disturbance))
+    d = _reference(disturbance, name, np.ndim(disturbance))
     if d.ndim == 1 and d.shape[0] == shape[1]:
         d = np.tile(d, (shape[0], 1))  # a writable copy: one kernel signature for all calls
     if d.shape != shape:
-        raise ValueError(f"disturbance must have the reference's shape {shape} (or one row of "
+        raise ValueError(f"{name} must have the reference's shape {shape} (or one row of "
                          f"{shape[1]} samples); got shape {d.shape}")
     return d
 
 
 def _run(loops: Sequence[DiscreteLoop], run_loop: NDArray, R: NDArray, dt: float,
-         noise: NDArray, dist: NDArray) -> tuple[SimulationResult, ...]:
+         noise: NDArray, dist: NDArray, nonlinearity: tuple | None = None
+         ) -> tuple[SimulationResult, ...]:
     """Run the kernel on the rows of ``R`` (all of one length) and wrap each run."""
     runs, N = R.shape
     return _run_flat(loops, run_loop, R.reshape(-1), np.arange(runs) * N, np.full(runs, N), dt,
-                     noise.reshape(-1), dist.reshape(-1))
+                     noise.reshape(-1), dist.reshape(-1), nonlinearity)
 
 
 def _run_flat(loops: Sequence[DiscreteLoop], run_loop: NDArray, R: NDArray, offset: NDArray,
-              length: NDArray, dt: float, noise: NDArray, dist: NDArray
-              ) -> tuple[SimulationResult, ...]:
+              length: NDArray, dt: float, noise: NDArray, dist: NDArray,
+              nonlinearity: tuple | None = None) -> tuple[SimulationResult, ...]:
     """Run ``i`` on ``R[offset[i]:offset[i] + length[i]]`` (flat arrays, any lengths)."""
     total = R.size
     Y, E, ES, UR, U = (np.empty(total) for _ in range(5))
+    UP = np.empty(total) if nonlinearity is not None else None
     runs = len(offset)
     RIDX = np.empty(total, dtype=np.int64)  # untouched pages cost nothing
     NRES = np.zeros(runs, dtype=np.int64)
     fail_step = np.full(runs, -1, dtype=np.int64)
     fail_norm = np.zeros(runs)
     kernel.run([kernel.pack(lp.matrices) for lp in loops], run_loop, offset, length, R, noise,
-               dist, float(DIVERGENCE_BOUND), Y, E, ES, UR, U, RIDX, NRES, fail_step, fail_norm)
+               dist, float(DIVERGENCE_BOUND), Y, E, ES, UR, U, RIDX, NRES, fail_step, fail_norm,
+               nonlinearity=nonlinearity, UP=UP)
     bad = np.flatnonzero(fail_step >= 0)
     if bad.size:
         i = int(bad[0])
         raise SimulationDivergedError(i, int(fail_step[i]), dt, float(fail_norm[i]),
                                       DIVERGENCE_BOUND)
-    for arr in (R, Y, E, ES, UR, U):
+    for arr in (R, Y, E, ES, UR, U) + (() if UP is None else (UP,)):
         arr.setflags(write=False)
     out = []
     for i in range(runs):
@@ -237,7 +276,8 @@ def _run_flat(loops: Sequence[DiscreteLoop], run_loop: NDArray, R: NDArray, offs
         sl = slice(a, a + n)
         idx = RIDX[a:a + int(NRES[i])].copy()
         out.append(SimulationResult(t, R[sl], E[sl], ES[sl], U[sl], UR[sl], Y[sl], idx, t[idx],
-                                    dt, loops[run_loop[i]].reset is not None))
+                                    dt, loops[run_loop[i]].reset is not None,
+                                    None if UP is None else UP[sl]))
     return tuple(out)
 
 
@@ -257,12 +297,13 @@ def _times(n: int, dt: float) -> NDArray[np.float64]:
 
 
 def _simulate_runs(loops: Sequence[DiscreteLoop], run_loop: Sequence[int],
-                   references: Sequence[NDArray], noise: NDArray | None = None
-                   ) -> tuple[SimulationResult, ...]:
+                   references: Sequence[NDArray], noise: NDArray | None = None,
+                   input_nonlinearity=None) -> tuple[SimulationResult, ...]:
     """Runs of any lengths in one kernel call: ``references[i]`` through ``loops[run_loop[i]]``.
 
     For :mod:`resetlab.experiment` (its references are built there, finite); ``noise`` is
-    flat, the references' samples run after run (None: no noise).
+    flat, the references' samples run after run (None: no noise); ``input_nonlinearity`` as
+    for :func:`simulate`.
     """
     dt = _common_dt(loops)
     length = np.array([len(r) for r in references], dtype=np.int64)
@@ -272,12 +313,13 @@ def _simulate_runs(loops: Sequence[DiscreteLoop], run_loop: Sequence[int],
     if nz.size not in (0, R.size):
         raise ValueError(f"noise must have {R.size} samples; got {nz.size}")
     return _run_flat(loops, np.asarray(run_loop, dtype=np.int64), R, offset, length, dt, nz,
-                     np.zeros(0))
+                     np.zeros(0), _nonlinearity(input_nonlinearity))
 
 
 def simulate(loop: ResetLoop | DiscreteLoop, reference: ArrayLike, dt: float | None = None, *,
              noise_std: float = 0.0, disturbance: ArrayLike | None = None,
-             seed: int | None = None) -> SimulationResult:
+             seed: int | None = None, noise: ArrayLike | None = None,
+             input_nonlinearity: PrandtlIshlinskii | None = None) -> SimulationResult:
     """Simulate the sampled closed loop of a ResetLoop (paper Fig. 2 for a DualLoop).
 
     Parameters
@@ -299,22 +341,33 @@ def simulate(loop: ResetLoop | DiscreteLoop, reference: ArrayLike, dt: float | N
     seed : int, optional
         Seed of the noise: ``n = numpy.random.default_rng(seed).normal(0,
         noise_std, len(reference))``.
+    noise : array_like, optional
+        The measurement noise ``n[k]`` itself [plant output units], same length, finite
+        (e.g. coloured noise from :func:`resetlab.noise_from_psd`); instead of
+        ``noise_std``.
+    input_nonlinearity : PrandtlIshlinskii, optional
+        The actuator's rate-independent hysteresis between the commanded input ``u``
+        and the plant: the plant is driven by ``u_p = Phi(u)`` (plays from 0 at the
+        start), recorded as ``u_p`` of the result; the controllers still see ``y`` and
+        give ``u`` as before. None (default): the plant's input is ``u``.
 
     Returns
     -------
     SimulationResult
-        The sampled signals ``r, e, e_s, u, u_r, y`` and the reset instants.
+        The sampled signals ``r, e, e_s, u, u_r, y`` (and ``u_p``) and the reset instants.
 
     Raises
     ------
     TypeError
         If ``loop`` is not a ResetLoop (DualLoop included) or a DiscreteLoop, a block
         of the loop is measured frequency-response data (:func:`discretise`),
-        ``reference`` is not numeric or ``seed`` is not an integer.
+        ``reference`` is not numeric, ``seed`` is not an integer or
+        ``input_nonlinearity`` is not a PrandtlIshlinskii operator.
     ValueError
         If ``dt`` is missing for a ResetLoop or does not match a DiscreteLoop,
         ``reference`` is not 1-D and finite with at least 2 samples,
-        ``noise_std < 0``, or ``disturbance`` has another length.
+        ``noise_std < 0``, ``disturbance`` or ``noise`` has another length or is not
+        finite, or both ``noise`` and ``noise_std`` are given.
     SimulationDivergedError
         If a state exceeds :data:`DIVERGENCE_BOUND` or is not finite.
 
@@ -346,14 +399,17 @@ def simulate(loop: ResetLoop | DiscreteLoop, reference: ArrayLike, dt: float | N
     """
     r = _reference(reference, "reference", 1)[None, :]
     dl = _as_discrete(loop, dt, "loop")
-    return _run([dl], np.zeros(1, dtype=np.int64), r, dl.dt, _noise(noise_std, seed, r.shape),
-                _disturbance(disturbance, r.shape))[0]
+    return _run([dl], np.zeros(1, dtype=np.int64), r, dl.dt,
+                _noise_arg(noise, noise_std, seed, r.shape), _disturbance(disturbance, r.shape),
+                _nonlinearity(input_nonlinearity))[0]
 
 
 def simulate_many(loops: ResetLoop | DiscreteLoop | Sequence[ResetLoop | DiscreteLoop],
                   references: ArrayLike, dt: float | None = None, *, noise_std: float = 0.0,
-                  disturbance: ArrayLike | None = None,
-                  seed: int | None = None) -> tuple[SimulationResult, ...]:
+                  disturbance: ArrayLike | None = None, seed: int | None = None,
+                  noise: ArrayLike | None = None,
+                  input_nonlinearity: PrandtlIshlinskii | None = None
+                  ) -> tuple[SimulationResult, ...]:
     """Simulate many runs in one kernel call (runs spread over the cores by threads).
 
     Parameters
@@ -368,6 +424,11 @@ def simulate_many(loops: ResetLoop | DiscreteLoop | Sequence[ResetLoop | Discret
         ``default_rng(seed).normal(0, noise_std, references.shape)``.
     disturbance : array_like, optional
         Input disturbance: one row for all runs, or the shape of ``references``.
+    noise : array_like, optional
+        Measurement noise samples, one row for all runs or the shape of ``references``;
+        instead of ``noise_std``.
+    input_nonlinearity : PrandtlIshlinskii, optional
+        As for :func:`simulate`, the same operator (each run from its virgin state).
 
     Returns
     -------
@@ -418,8 +479,9 @@ def simulate_many(loops: ResetLoop | DiscreteLoop | Sequence[ResetLoop | Discret
         index.append(unique[key][0])
     run_loop = np.asarray(index * R.shape[0] if len(loops) == 1 else index, dtype=np.int64)
     discrete = [d for _, d in sorted(unique.values(), key=lambda v: v[0])]
-    return _run(discrete, run_loop, R, _common_dt(discrete), _noise(noise_std, seed, R.shape),
-                _disturbance(disturbance, R.shape))
+    return _run(discrete, run_loop, R, _common_dt(discrete),
+                _noise_arg(noise, noise_std, seed, R.shape), _disturbance(disturbance, R.shape),
+                _nonlinearity(input_nonlinearity))
 
 
 def simulate_reset_element(reset: ResetElement, e_r: ArrayLike, dt: float, *,
