@@ -132,3 +132,22 @@ def test_scorecard_names_a_missing_spec(tmp_path):
     with pytest.raises(NotebookFailed, match=r"spec_path='' \(the default\) scores Case 8 "
                                              r"from .*design_case8.json"):
         run_notebook("scorecard", {"quick": True}, tmp_path / "empty")
+
+
+@pytest.mark.notebook
+def test_tracking_on_the_linear_stage(tmp_path):
+    """stage_model="linear" selects the linear stage: its Table VII rows are what the default
+    run writes as the linear stage's (one route per mode, the same numbers), the comparison
+    is printed rather than enforced, and the calibration rows follow the selected model."""
+    lin, default = tmp_path / "linear", tmp_path / "default"
+    run_notebook("tracking", {"quick": True, "stage_model": "linear"}, lin)
+    run_notebook("tracking", {"quick": True}, default)
+    a = {r.key: r.value for r in ex.read_results(lin / "results" / "tracking.csv")}
+    b = {r.key: r.value for r in ex.read_results(default / "results" / "tracking.csv")}
+    cells = [k for k in a if k[0] == "Table VII"]
+    assert len(cells) == 63
+    assert all(a[k] == b[("linear stage", k[1], k[2])] for k in cells)
+    assert all(b[k] == a[("hysteresis stage", k[1], k[2])] for k in cells)
+    assert a[("calibration", 1, "hysteresis_width_ratio")] == 0.0
+    assert b[("calibration", 1, "hysteresis_width_ratio")] > 0.01
+    assert not ex.compare_stem("tracking", lin).ok  # the pins are the default stage's
