@@ -34,18 +34,15 @@ from __future__ import annotations
 import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import control as ct
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validate import describe, finite_scalar, positive_scalar, siso_lti
+from ..hysteresis import PrandtlIshlinskii
 from ..loop import ResetLoop
 from ..reset import ResetElement
-
-if TYPE_CHECKING:
-    from ..hysteresis import PrandtlIshlinskii
 from . import kernel
 from .discrete import DiscreteLoop, _assemble, _discretise_cached, _empty_plant, _tustin
 
@@ -218,7 +215,6 @@ def _nonlinearity(obj) -> tuple | None:
     """The kernel's ``(thresholds, weights, linear_weight, gain)`` of an input nonlinearity."""
     if obj is None:
         return None
-    from ..hysteresis import PrandtlIshlinskii
     if not isinstance(obj, PrandtlIshlinskii):
         raise TypeError("input_nonlinearity must be None or a resetlab.PrandtlIshlinskii "
                         f"operator; got {describe(obj)}")
