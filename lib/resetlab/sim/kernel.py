@@ -39,8 +39,9 @@ step). How it is fast:
   the plant sees ``u_p`` while the controllers' equations are untouched. The plays are part
   of the checked state (restored on a replay). The variant without the operator is the
   code of the previous template line for line; with the identity operator (no plays, unit
-  weights) the variant gives the same numbers bit for bit (it adds exactly 0). The slot
-  costs about twice the step of the paper's loop for 64 plays (``make bench``).
+  weights) the variant gives the same numbers bit for bit (it adds exactly 0). The clamps
+  are branch-free (one loop the compiler vectorises, the sum in index order after it): with
+  64 plays a step of the paper's loop costs about 1.5 times the plain one (``make bench``).
 - **Threads, not OpenMP.** A single run executes in the calling thread. Many runs are
   split into chunks and run by a pool of Python threads (the kernel releases the GIL),
   one per core: nothing spin-waits when a parallel region ends, so a call costs the
@@ -75,7 +76,7 @@ __all__ = ["CHECK_EVERY", "PackedLoop", "cache_dir", "pack", "run"]
 CHECK_EVERY = 64
 
 #: Version of the generated source: part of its hash, so a change recompiles.
-_TEMPLATE_VERSION = "6"
+_TEMPLATE_VERSION = "6.1"
 
 #: Below this many steps in one call, the runs execute in the calling thread.
 _PARALLEL_MIN_STEPS = 50_000
@@ -303,18 +304,11 @@ def _source(lay: _Layout, cache: bool, act: bool = False) -> str:
     if act:
         # the plant's input u_p = gain (lw u + sum_p w_p play_p), plays clamped to
         # [u - r_p, u + r_p] in index order; the disturbance column carries u_p - u
+        emit(ind, "for p in range(npl):")  # branch-free clamps (vectorised)
+        emit(ind + 4, "plays[p] = min(max(plays[p], u - thr[p]), u + thr[p])")
         emit(ind, "acc = lw * u")
         emit(ind, "for p in range(npl):")
-        emit(ind + 4, "pp = plays[p]")
-        emit(ind + 4, "plo = u - thr[p]")
-        emit(ind + 4, "if pp < plo:")
-        emit(ind + 8, "pp = plo")
-        emit(ind + 4, "else:")
-        emit(ind + 8, "phi = u + thr[p]")
-        emit(ind + 8, "if pp > phi:")
-        emit(ind + 12, "pp = phi")
-        emit(ind + 4, "plays[p] = pp")
-        emit(ind + 4, "acc += wts[p] * pp")
+        emit(ind + 4, "acc += wts[p] * plays[p]")
         emit(ind, "up = ag * acc")
         emit(ind, "UP[k] = up")
         emit(ind, "w2 = w2 + (up - u)")
