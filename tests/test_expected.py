@@ -256,6 +256,27 @@ def test_cli_passes_on_perfect_results(tmp_path, capsys):
             "transcribed; 55 of 55 known deviations unchanged") in out
 
 
+def test_cli_counts_the_examples_as_their_own_targets(tmp_path, capsys):
+    """The library's examples (EXAMPLE_STEMS) hold their own targets, not the paper's: their
+    rows are counted as targets met, never as published results reproduced."""
+    stems = list(ex.EXAMPLE_STEMS)
+    n = 0
+    for stem in stems:
+        rows = ex.load_expected(stem)
+        n += sum(r.kind == "reproduced" for r in rows)
+        ex.write_results(stem, _perfect_results(rows), tmp_path)
+    assert ex.main([*stems, "--build", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert f"{n} of {n} own targets met" in out
+    assert "published results" not in out
+    assert "every target of the library's examples is met" in out
+    cmp = ex.compare_stem(stems[0], tmp_path)
+    assert cmp.of_examples and "own targets met" in cmp.table()
+    ex.write_results("open_loop", _perfect_results(ex.load_expected("open_loop")), tmp_path)
+    paper = ex.compare_stem("open_loop", tmp_path)
+    assert not paper.of_examples and "published results reproduced" in paper.table()
+
+
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
     """The build's open_loop results; without a full build (a fresh clone in CI), a quick run

@@ -1354,7 +1354,8 @@ def render(build: Path, expected: Path, environment: Mapping[str, Any],
     sections = [s for s in sections if s["artefacts"] or s["claims"] or s["text_rows"]]
 
     summary = sum((Summary.of(comparisons[s]) for s in stems), Summary())
-    per_stem = [{"stem": s, "summary": Summary.of(comparisons[s]).line(every_kind=False),
+    per_stem = [{"stem": s, "summary": Summary.of(comparisons[s]).line(
+                     every_kind=False, targets=s in EXAMPLE_STEMS),
                  "html": f"notebooks/{s}.html", **notebooks[s]} for s in stems]
     total_time = sum(n["duration"] or 0.0 for n in notebooks.values())
     failures = [c for s in stems for c in by_stem[s] if c.failed]

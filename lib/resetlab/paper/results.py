@@ -144,6 +144,9 @@ FAILING = frozenset({FAIL, MOVED, RECOVERED, MISSING})
 _KIND_WORDS = {REPRODUCED: ("published results", "reproduced within tolerance"),
                INPUT: ("design inputs", "transcribed"),
                KNOWN: ("known deviations", "unchanged")}
+#: The words of a ``reproduced`` row of a library example (:data:`EXAMPLE_STEMS`): its own
+#: target, not a published result.
+_TARGET_WORDS = ("own targets", "met")
 
 
 @dataclass(frozen=True)
@@ -586,19 +589,21 @@ class Summary:
         """This summary with one more stem that could not be compared."""
         return Summary(self.counts, self.errors + ((stem, message),))
 
-    def line(self, every_kind: bool = True) -> str:
+    def line(self, every_kind: bool = True, targets: bool = False) -> str:
         """The summary in words.
 
         E.g. ``142 of 142 published results reproduced within tolerance; 93 of 93 design inputs
         transcribed; 51 of 51 known deviations unchanged``, with the failing rows of a kind by
         verdict in parentheses (``(1 FAIL, 2 missing)``), then the stems not compared.
-        ``every_kind=False`` leaves out the kinds without rows.
+        ``every_kind=False`` leaves out the kinds without rows; ``targets=True`` (the library's
+        examples, :data:`EXAMPLE_STEMS`) counts the ``reproduced`` rows as the notebook's own
+        targets met (``58 of 58 own targets met``), not as published results.
         """
         parts = []
         for kind in KINDS:
             if not every_kind and not self.total(kind):
                 continue
-            noun, done = _KIND_WORDS[kind]
+            noun, done = _TARGET_WORDS if targets and kind == REPRODUCED else _KIND_WORDS[kind]
             bad = [f"{n} {v}" for k, v, n in self.counts if k == kind and v in FAILING]
             parts.append(f"{self.passed(kind)} of {self.total(kind)} {noun} {done}"
                          + (f" ({', '.join(bad)})" if bad else ""))
@@ -617,6 +622,13 @@ class Comparison:
     @property
     def failures(self) -> tuple[ComparisonRow, ...]:
         return tuple(r for r in self.rows if r.failed)
+
+    @property
+    def of_examples(self) -> bool:
+        """Every row comes from a library example's targets (:data:`EXAMPLE_STEMS`): its
+        summary counts them as targets met, not as published results reproduced."""
+        stems = {Path(r.expected.origin.rsplit(":", 1)[0]).stem for r in self.rows}
+        return bool(self.rows) and stems <= set(EXAMPLE_STEMS)
 
     @property
     def ok(self) -> bool:
@@ -663,7 +675,7 @@ class Comparison:
             elif r.note:
                 notes.append(f"      note: {r.note}")
         return "\n".join(text + ([" notes:"] + notes if notes else [])
-                         + [f" {self.summary().line(every_kind=False)}"])
+                         + [f" {self.summary().line(every_kind=False, targets=self.of_examples)}"])
 
     def failure_report(self) -> str:
         """One line per failing row (:meth:`ComparisonRow.message`); empty when ``ok``."""
@@ -681,7 +693,8 @@ class Comparison:
         print(self.table())
         if not self.ok:
             raise AssertionError(f"{len(self.failures)} row(s) do not reproduce "
-                                 f"({self.summary().line()}):\n" + self.failure_report())
+                                 f"({self.summary().line(targets=self.of_examples)}):\n"
+                                 + self.failure_report())
 
 
 def _verdict(e: ExpectedRow, value: float) -> str:
@@ -775,9 +788,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(cmp.table())
         total += cmp.summary()
         failing += [(stem, r) for r in cmp.failures]
-    print(f"\n== total: {len(stems)} stem(s) ==\n{total.line()}")
+    examples = all(stem in EXAMPLE_STEMS for stem in stems)
+    print(f"\n== total: {len(stems)} stem(s) ==\n"
+          f"{total.line(every_kind=not examples, targets=examples)}")
     if total.ok:
-        print("all published results reproduce, all design inputs are transcribed and every "
+        print("every target of the library's examples is met" if examples else
+              "all published results reproduce, all design inputs are transcribed and every "
               "known deviation is unchanged")
         return 0
     print(f"MISMATCH: {total.failed()} failing row(s), {len(total.errors)} stem error(s):")
