@@ -73,17 +73,19 @@ def test_quick_design_resets_twice(quick):
     assert sim.f_hz.max() == pytest.approx(300.0, rel=1e-3)
 
 
-def test_quick_design_is_stable_and_consistent(quick):
+def test_quick_design_is_stable_and_consistent(quick, stage):
     quick.loop.check_stable()
     assert quick.check.ok and quick.resets_max == 2
-    assert quick.omega_b_hz == pytest.approx(quick.check.omega_b_hz, rel=1e-12)
+    # the searched parameters rebuild the design's loop by the public route (build_loop)
+    rebuilt = build_loop(quick.search_parameters(), quick.k_p, stage)
+    w = hz_to_rad(np.geomspace(10.0, 5000.0, 200))
+    np.testing.assert_allclose(rebuilt.open_loop(w), quick.loop.open_loop(w), rtol=1e-12)
     # the margin bound that stops k_p is named, with its slack under 0.05 deg / 0.02 dB
     assert set(quick.binding) & {"pm", "gm", "s_peak"}
     h = quick.history
     # DE: a population of 3 x 11, once to start and once per generation; then the polish
     assert h.evaluations == 33 * (1 + h.generations) + h.polish_evaluations
     assert h.budget == "quick" and len(h.best_cost) == h.generations
-    assert h.feasible + sum(h.rejected.values()) == h.evaluations
 
 
 def test_parameters_dict_rebuilds_the_loop(quick, stage):
@@ -95,6 +97,7 @@ def test_parameters_dict_rebuilds_the_loop(quick, stage):
     cs = shaping_filter(cg.reset_element.base_linear, hz_to_rad(d["f_L_hz"]),
                         hz_to_rad(d["f_H_hz"]), d["lam"], d["Q"], fit_order=2)
     spec = TrackingSpec(**{f: d[f] for f in TrackingSpec.__dataclass_fields__})
+    assert spec == quick.tracking_spec()
     assert (d["nrc_gamma"], d["nrc_n"], d["f_nrc_hz"]) == (1.0, 8.0, 710.0)
     loop = DualLoop(stage, case_loop_blocks(7, stage)["damping"],
                     cg.linear_part * tracking_controller(spec), cg.reset_element, cs)

@@ -136,6 +136,8 @@ def test_bad_arguments(case7):
         rl.simulate(case7, r, input_nonlinearity=(np.zeros(1), np.ones(1), 1.0, 1.0))
     with pytest.raises(ValueError, match="not both"):
         rl.simulate(case7, r, noise_std=1e-3, noise=np.zeros(r.size))
+    with pytest.raises(ValueError, match="seed draws the noise of noise_std"):
+        rl.simulate(case7, r, noise=np.zeros(r.size), seed=3)
     with pytest.raises(ValueError, match="noise must have the reference's shape"):
         rl.simulate(case7, r, noise=np.zeros(r.size - 1))
     bad = np.zeros(r.size)

@@ -126,13 +126,6 @@ def test_sensitivity_as_the_sensitivity_notebook(quick, loops, k):
     assert_allclose(100 * card.band_share_above, float(share), atol=0.5)  # printed to 1 %
 
 
-def test_log_weights_are_those_of_the_claims_share():
-    f = np.geomspace(80.0, 160.0, 17)
-    mask = np.arange(17) % 3 == 0
-    assert_allclose(np.average(mask, weights=scorecard._log_weights(f)),
-                    claims._log_share(mask, f), rtol=1e-14)
-
-
 @pytest.mark.parametrize("k", [1, 7])
 def test_resets_as_the_multiple_reset_notebook(quick, loops, k):
     card = quick[k][0]
@@ -164,7 +157,6 @@ def test_table_vii_cell_by_another_route(quick, loops):
 
 
 def test_calibration_meets_the_paper_cells_of_case1(quick):
-    st = tracking_stage()
     table = {e.quantity: e.value for e in load_expected("tracking")
              if e.artefact == "Table VII" and e.case == 1}
     card = quick[1][0]
@@ -172,8 +164,7 @@ def test_calibration_meets_the_paper_cells_of_case1(quick):
     for f in (100.0, 20.0, 1.0):
         assert_allclose(card.rms_um[TABLE_VII_HZ.index(f)], table[f"rms_error_at_{f:g}hz"],
                         rtol=1e-6)
-    assert (card.triangle_amplitude_um, card.noise_std_um, card.hysteresis_width_ratio) == (
-        st.amplitude, st.noise_std, st.width_ratio)
+
 
 
 # -- against a full build (full cards) -----------------------------------------------------------

@@ -55,7 +55,7 @@ from typing import Any
 
 import numpy as np
 
-from ._validate import count, describe, finite_scalar
+from ._validate import count, describe, finite_scalar, positive_scalar
 from .plant import ModalPlant, Mode
 
 __all__ = ["SweepError", "sweep", "executor", "item_seeds", "plant_grid", "monte_carlo_plants"]
@@ -501,9 +501,7 @@ def sweep(function: Callable[[Any], Any], items: Iterable, *, client=None,
     show = _progress_mode(progress)
     if chunk is not None:
         count(chunk, "chunk")
-    timeout = finite_scalar(connect_timeout, "connect_timeout")
-    if timeout <= 0:
-        raise ValueError(f"connect_timeout must be > 0 [s]; got {timeout!r}")
+    timeout = positive_scalar(connect_timeout, "connect_timeout", "s")
     items = list(items)
     if mode == "serial":
         return _serial(function, items)
@@ -550,6 +548,7 @@ def executor(*, scheduler: str | None = None, workers: int | None = None,
     [1, 2, 3]
     """
     mode = _executor(None, scheduler, workers, threads_per_worker, processes)
+    connect_timeout = positive_scalar(connect_timeout, "connect_timeout", "s")
     if mode == "serial":
         yield lambda function, items: sweep(function, items, workers=1)
         return

@@ -765,8 +765,11 @@ def _blocks(p: dict[str, float]) -> tuple[CgLp, Any]:
     return cg, cs
 
 
-def _loop(plant, damping, p: dict[str, float], k_p: float) -> DualLoop:
-    cg, cs = _blocks(p)
+def _loop(plant, damping, p: dict[str, float], k_p: float,
+          blocks: tuple[CgLp, Any] | None = None) -> DualLoop:
+    """The loop of ``p`` at gain ``k_p``; ``blocks``: ``_blocks(p)`` when already built (a
+    gain search changes ``k_p`` alone, and the shaping filter is a least-squares fit)."""
+    cg, cs = _blocks(p) if blocks is None else blocks
     return DualLoop(plant, damping, cg.linear_part * tracking_controller(_tracking(p, k_p)),
                     cg.reset_element, cs, check_stability=False)
 
@@ -944,12 +947,13 @@ class _Objective:
                 return _infeasible(p, "error")
 
     def _evaluate(self, p: dict[str, float], k_p: float | None) -> Evaluation:
-        L = _loop(self.plant, self.damping, p, 1.0).open_loop(self.omega, 1)
+        blocks = _blocks(p)
+        L = _loop(self.plant, self.damping, p, 1.0, blocks).open_loop(self.omega, 1)
         c, limit = _gain(self.omega, L) if k_p is None else (float(k_p), "given")
         if c <= 0:
             return _infeasible(p, "no gain")
         wb = float(rad_to_hz(crossover(self.omega, c * L)))
-        loop = _loop(self.plant, self.damping, p, c)
+        loop = _loop(self.plant, self.damping, p, c, blocks)
         try:
             loop.check_stable()
         except UnstableLoopError:
@@ -1137,10 +1141,11 @@ def _refined_gain(plant, damping, p: dict[str, float], k_search: float) -> float
     (2 % steps, then bisection to 1e-7) until the refined values meet their bounds.
     """
     w = _fine_grid()
-    c, _ = _gain(w, _loop(plant, damping, p, 1.0).open_loop(w, 1))
+    blocks = _blocks(p)
+    c, _ = _gain(w, _loop(plant, damping, p, 1.0, blocks).open_loop(w, 1))
 
     def ok(gain: float) -> bool:
-        loop = _loop(plant, damping, p, gain)
+        loop = _loop(plant, damping, p, gain, blocks)
         m = loop.margins(w)
         return (m.phase_margin >= _PM_MIN and m.gain_margin >= _GM_MIN
                 and _refined_s_peak(loop, w)[0] <= _S_MAX)
@@ -1226,8 +1231,10 @@ def _measured_gain(plant, damping, p: dict[str, float], k_p: float) -> float:
     """The largest gain ``<= k_p`` whose measured PM, GM and |S| peak meet their bounds
     (2 % steps down, then bisection to 0.1 %)."""
 
+    blocks = _blocks(p)
+
     def ok(gain: float) -> bool:
-        _, pm, gm, s = _measured_margins(_loop(plant, damping, p, gain), SAMPLE_TIME)
+        _, pm, gm, s = _measured_margins(_loop(plant, damping, p, gain, blocks), SAMPLE_TIME)
         return pm >= PM_MIN_DEG and gm >= GM_MIN_DB and s <= S_PEAK_MAX_DB
 
     return _largest_gain(ok, k_p, 0.02, 1e-3, f"measured margins of {p!r}")
@@ -1276,12 +1283,13 @@ def _candidate(plant, damping, e: Evaluation, confirm: str) -> Candidate:
     p = dict(e.parameters)
     k_pred = _refined_gain(plant, damping, p, e.k_p)
     k_p = k_pred
-    loop = _loop(plant, damping, p, k_p)
+    blocks = _blocks(p)
+    loop = _loop(plant, damping, p, k_p, blocks)
     check = check_constraints(loop)
     sim = confirm_by_simulation(loop) if check.ok else None
     if confirm == "margins" and sim is not None and sim.two_resets and not sim.margins_ok:
         k_p = _measured_gain(plant, damping, p, k_p)
-        loop = _loop(plant, damping, p, k_p)
+        loop = _loop(plant, damping, p, k_p, blocks)
         check = check_constraints(loop)
         sim = confirm_by_simulation(loop) if check.ok else None
     return Candidate(p, k_p, loop, check, sim, float(e.omega_b_hz), k_pred)

@@ -99,16 +99,25 @@ def phase_lead_peak(cg: CgLp, omega: NDArray, shaping: ct.LTI | None = None
     return float(omega[i]), float(ph[i])
 
 
+def _log_widths(f: ArrayLike) -> NDArray[np.float64]:
+    """The weight of each point of the increasing grid ``f`` on a logarithmic frequency axis:
+    the half-way interval to its neighbours in log f (one point: weight 1)."""
+    x = np.log(np.asarray(f, dtype=float).reshape(-1))
+    if x.size == 1:
+        return np.ones(1)
+    edges = np.concatenate([x[:1], 0.5 * (x[1:] + x[:-1]), x[-1:]])
+    return np.diff(edges)
+
+
 def _log_share(mask: ArrayLike, f: ArrayLike) -> float:
     """Share of the band spanned by the increasing grid ``f`` where ``mask`` holds, measured
     on a logarithmic frequency axis (each point stands for the half-way interval to its
-    neighbours in log f), so that a grid dense in one part does not weigh that part more."""
+    neighbours in log f, :func:`_log_widths`), so that a grid dense in one part does not
+    weigh that part more."""
     m = np.asarray(mask, dtype=bool).reshape(-1)
-    x = np.log(np.asarray(f, dtype=float).reshape(-1))
-    if x.size == 1:
+    if m.size == 1:
         return float(m[0])
-    edges = np.concatenate([x[:1], 0.5 * (x[1:] + x[:-1]), x[-1:]])
-    width = np.diff(edges)
+    width = _log_widths(f)
     return float(width[m].sum() / width.sum())
 
 

@@ -1275,13 +1275,6 @@ def _beyond_view(build: Path, expected: Path, beyond: Mapping[str, Any], root: s
             "notebooks": list(BEYOND_STEMS)}
 
 
-def _beyond_line(summary: Summary) -> str:
-    """A beyond-the-paper notebook's comparison in words: its own targets, not the paper's."""
-    bad = [f"{n} {v}" for _, v, n in summary.counts if v in FAILING]
-    return (f"{summary.passed()} of {summary.total()} of its own targets met"
-            + (f" ({', '.join(bad)})" if bad else ""))
-
-
 def render(build: Path, expected: Path, environment: Mapping[str, Any],
            notebooks: Mapping[str, dict[str, Any]],
            comparisons: Mapping[str, Sequence[ComparisonRow]],
@@ -1354,8 +1347,7 @@ def render(build: Path, expected: Path, environment: Mapping[str, Any],
     sections = [s for s in sections if s["artefacts"] or s["claims"] or s["text_rows"]]
 
     summary = sum((Summary.of(comparisons[s]) for s in stems), Summary())
-    per_stem = [{"stem": s, "summary": Summary.of(comparisons[s]).line(
-                     every_kind=False, targets=s in EXAMPLE_STEMS),
+    per_stem = [{"stem": s, "summary": Summary.of(comparisons[s]).line(every_kind=False),
                  "html": f"notebooks/{s}.html", **notebooks[s]} for s in stems]
     total_time = sum(n["duration"] or 0.0 for n in notebooks.values())
     failures = [c for s in stems for c in by_stem[s] if c.failed]
@@ -1364,8 +1356,8 @@ def render(build: Path, expected: Path, environment: Mapping[str, Any],
     if beyond is not None:
         beyond_view = _beyond_view(build, expected, beyond, root)
         infos = beyond["notebooks"]
-        beyond_stems = [{"stem": s, "summary": _beyond_line(Summary.of(
-                             beyond["comparisons"][s])), "html": f"notebooks/{s}.html",
+        beyond_stems = [{"stem": s, "summary": Summary.of(beyond["comparisons"][s]).line(
+                             every_kind=False, targets=True), "html": f"notebooks/{s}.html",
                          **infos[s]} for s in infos]
         beyond_time = sum(n["duration"] or 0.0 for n in infos.values())
         modes |= {n["quick"] for n in infos.values()}

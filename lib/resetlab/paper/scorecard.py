@@ -86,13 +86,13 @@ from .. import experiment
 from .._validate import describe
 from ..loop import DualLoop, ResetLoop, UnstableLoopError
 from ..plant import ModalPlant
-from ..sim import discretise
+from ..sim import DiscreteLoop, discretise
 from ..sweep import plant_grid
 from ..units import hz_to_rad, mag_to_db, rad_to_deg, rad_to_hz
 from .autodesign import GM_MIN_DB, PM_MIN_DEG, S_PEAK_MAX_DB
 from .cases import SAMPLE_TIME, paper_case
-from .claims import _log_share
-from .virtual_stage import DEFAULT_MODEL, VirtualStage, load_virtual_stage
+from .claims import _log_share, _log_widths
+from .virtual_stage import DEFAULT_MODEL, TABLE_VII_HZ, VirtualStage, load_virtual_stage
 
 __all__ = [
     "TABLE_VII_HZ",
@@ -124,8 +124,6 @@ N_HARMONICS = 9  # sensitivity: n_harmonics
 BAND_HZ = (80.0, 160.0)  # sensitivity: the band of Sec. IV-B
 SCAN_HZ = (20.0, 300.0, 60, 12)  # multiple_reset: f_scan_min_hz, f_scan_max_hz, n_scan, quick
 SCAN_AMPLITUDE, SCAN_SETTLE_S = 1.0, 0.15  # multiple_reset: amplitude_um, settle_s
-#: Table VII's frequencies [Hz] (tracking: F_HZ).
-TABLE_VII_HZ = (1.0, 5.0, 10.0, 20.0, 50.0, 100.0, 150.0, 200.0, 300.0)
 #: Relative half-ranges of the plant variations: first resonance, delay, gain.
 VARIATION = {"resonance": 0.10, "delay": 0.20, "gain": 0.20}
 GRID_POINTS = (5, 3)  # points per varied parameter: full, quick
@@ -452,9 +450,10 @@ def score(loop: ResetLoop, *, plant=None, quick: bool = False, robustness=None,
     plants, scales = _variant_plants(loop.plant, robustness, quick)
     stage = tracking_stage()
     fields = {**_margin_fields(loop), **_sensitivity_fields(loop, quick)}
-    scan, reset_fields = _reset_fields(loop, quick)
+    dl = discretise(loop, SAMPLE_TIME)  # one discretisation for the scan and Table VII
+    scan, reset_fields = _reset_fields(loop, dl, quick)
     fields.update(reset_fields)
-    fields["rms_um"] = _table_vii(loop, stage)
+    fields["rms_um"] = _table_vii(dl, stage)
     robust = (None if plants is None else
               _robustness(loop, plants, scales, scan, map))
     return Scorecard(**fields, triangle_amplitude_um=stage.amplitude,
@@ -496,16 +495,6 @@ def _margin_fields(loop: ResetLoop) -> dict:
             "gm_db": float(mag_to_db(m.gain_margin)), "omega_c_hz": float(rad_to_hz(w_c))}
 
 
-def _log_weights(f_hz: NDArray) -> NDArray[np.float64]:
-    """The weight of each point of an increasing grid on a log-frequency axis (the half-way
-    intervals to its neighbours in log f): those of :func:`resetlab.paper.claims._log_share`."""
-    x = np.log(np.asarray(f_hz, dtype=float))
-    if x.size == 1:
-        return np.ones(1)
-    edges = np.concatenate([x[:1], 0.5 * (x[1:] + x[:-1]), x[-1:]])
-    return np.diff(edges)
-
-
 def _sensitivity_fields(loop: ResetLoop, quick: bool) -> dict:
     """Peaks and the 80-160 Hz band (sensitivity notebook: its grid, harmonics and band)."""
     lo, hi, n, n_quick = SENSITIVITY_GRID_HZ
@@ -517,7 +506,7 @@ def _sensitivity_fields(loop: ResetLoop, quick: bool) -> dict:
     return {"peak_s_er1_db": float(mag_to_db(np.max(np.abs(ps.S[0])))),
             "peak_pseudo_db": float(mag_to_db(np.max(ps.magnitude))),
             "band_peak_db": float(db.max()),
-            "band_mean_db": float(np.average(db, weights=_log_weights(f_hz[band]))),
+            "band_mean_db": float(np.average(db, weights=_log_widths(f_hz[band]))),
             "band_excess_db": excess, "band_share_above": share}
 
 
@@ -537,11 +526,12 @@ def _band_of(f_hz: NDArray, mask: NDArray) -> tuple[float, float] | None:
     return (float(sel.min()), float(sel.max())) if sel.size else None
 
 
-def _reset_fields(loop: ResetLoop, quick: bool) -> tuple[NDArray, dict]:
-    """Resets per period over 20-300 Hz, simulated and predicted (multiple_reset notebook)."""
+def _reset_fields(loop: ResetLoop, dl: DiscreteLoop, quick: bool) -> tuple[NDArray, dict]:
+    """Resets per period over 20-300 Hz, simulated (on ``dl``, the loop discretised) and
+    predicted (multiple_reset notebook)."""
     lo, hi, n, n_quick = SCAN_HZ
     f_scan = _hz_grid(lo, hi, n_quick if quick else n)
-    (m,) = experiment.measure_responses([discretise(loop, SAMPLE_TIME)], hz_to_rad(f_scan),
+    (m,) = experiment.measure_responses([dl], hz_to_rad(f_scan),
                                         amplitude=SCAN_AMPLITUDE, settle=SCAN_SETTLE_S)
     pred = loop.pseudo_sensitivity(m.omega, N_HARMONICS).resets_per_period
     f_m = rad_to_hz(m.omega)
@@ -555,9 +545,9 @@ def _reset_fields(loop: ResetLoop, quick: bool) -> tuple[NDArray, dict]:
         "resets_share_agreeing": agree}
 
 
-def _table_vii(loop: ResetLoop, stage: VirtualStage) -> tuple[float, ...]:
-    """Table VII of ``loop`` on ``stage``, as the tracking notebook computes it."""
-    dl = discretise(loop, SAMPLE_TIME)
+def _table_vii(dl: DiscreteLoop, stage: VirtualStage) -> tuple[float, ...]:
+    """Table VII of the discretised loop ``dl`` on ``stage``, as the tracking notebook
+    computes it."""
     return tuple(stage.rms(dl, f) for f in TABLE_VII_HZ)
 
 

@@ -36,6 +36,7 @@ both give the same Table VII. Units: um (plant output), V (plant input), Hz at t
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from collections.abc import Mapping, Sequence
@@ -146,7 +147,6 @@ class VirtualStage:
     def __post_init__(self) -> None:
         _model(self.model)
         for name in ("amplitude", "noise_std", "width_ratio"):
-            lo, hi = BOUNDS[name]
             v = finite_scalar(getattr(self, name), name)
             if not (v > 0 if name == "amplitude" else v >= 0):
                 raise ValueError(f"{name} must be {'> 0' if name == 'amplitude' else '>= 0'}; "
@@ -223,21 +223,16 @@ def _run(dl: DiscreteLoop, f_hz: float, amplitude: float, noise_std: float,
 
 def _cell(dl: DiscreteLoop, f_hz: float, amplitude: float, noise_std: float,
           op: PrandtlIshlinskii | None, seed: int = NOISE_SEED) -> float:
-    res = _run(dl, f_hz, amplitude, noise_std, op, seed)
-    return float(signals.rms_over_periods(res.e, res.dt, hz_to_rad(f_hz), _periods(f_hz)))
+    """One Table VII cell: :func:`resetlab.experiment.tracking_rms` of the run of :func:`_run`."""
+    return float(experiment.tracking_rms(
+        dl, hz_to_rad(f_hz), amplitude, periods=_periods(f_hz), settle=SETTLE_S,
+        noise_std=noise_std, seed=seed, input_nonlinearity=op))
 
 
-_OPERATORS: dict[tuple, PrandtlIshlinskii] = {}
-
-
+@functools.lru_cache(maxsize=64)
 def _operator(u_amplitude: float, width_ratio: float, n_plays: int) -> PrandtlIshlinskii:
-    key = (u_amplitude, width_ratio, n_plays)
-    op = _OPERATORS.get(key)
-    if op is None:
-        if len(_OPERATORS) > 64:
-            _OPERATORS.clear()
-        op = _OPERATORS[key] = PrandtlIshlinskii.uniform(u_amplitude, width_ratio, n_plays)
-    return op
+    """The stage's operator (remembered: every cell of a table asks for the same one)."""
+    return PrandtlIshlinskii.uniform(u_amplitude, width_ratio, n_plays)
 
 
 @dataclass(frozen=True)

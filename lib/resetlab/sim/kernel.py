@@ -37,11 +37,12 @@ step). How it is fast:
   (key suffix ``-pi``): after the reset the plant's input ``u_p = Phi(u)`` is computed, play
   by play, and ``u_p - u`` enters the state update through the input-disturbance column, so
   the plant sees ``u_p`` while the controllers' equations are untouched. The plays are part
-  of the checked state (restored on a replay). The variant without the operator is the
-  code of the previous template line for line; with the identity operator (no plays, unit
-  weights) the variant gives the same numbers bit for bit (it adds exactly 0). The clamps
-  are branch-free (one loop the compiler vectorises, the sum in index order after it): with
-  64 plays a step of the paper's loop costs about 1.5 times the plain one (``make bench``).
+  of the checked state (restored on a replay). The variant without the operator does the
+  previous template's arithmetic line for line (four more arguments, unread); with the
+  identity operator (no plays, unit weights) the variant gives the same numbers bit for bit
+  (it adds exactly 0). The clamps are branch-free (one loop the compiler vectorises, the sum
+  in index order after it): with 64 plays a step of the paper's loop costs about 1.5 times
+  the plain one (``make bench``).
 - **Threads, not OpenMP.** A single run executes in the calling thread. Many runs are
   split into chunks and run by a pool of Python threads (the kernel releases the GIL),
   one per core: nothing spin-waits when a parallel region ends, so a call costs the
@@ -208,7 +209,7 @@ def _source(lay: _Layout, cache: bool, act: bool = False) -> str:
     computes); every size and index is a literal. With ``act`` the plant's input passes
     through the Prandtl-Ishlinskii operator of the arguments ``thr, wts, apar`` (the input
     disturbance column carries ``Phi(u) - u``); without it those arguments are not read
-    and the code is the one of the previous template, line for line."""
+    and the code does the previous template's arithmetic, line for line."""
     n, r0, nr, no = lay.n, lay.r0, lay.nr, lay.no
     names = _OUT + ("er",) * (no - 5)
     e_r = "er" if no > 5 else "e"  # the reset element's input

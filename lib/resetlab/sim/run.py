@@ -208,6 +208,9 @@ def _noise_arg(noise: ArrayLike | None, noise_std: float, seed, shape: tuple
     if finite_scalar(noise_std, "noise_std") != 0:
         raise ValueError(f"give the noise either as samples (noise) or as a level (noise_std), "
                          f"not both; got noise_std={noise_std!r} with noise samples")
+    if seed is not None:
+        raise ValueError(f"seed draws the noise of noise_std; with noise samples it has no "
+                         f"effect: pass seed=None (got seed={seed!r})")
     return _disturbance(noise, shape, "noise")
 
 
@@ -363,7 +366,7 @@ def simulate(loop: ResetLoop | DiscreteLoop, reference: ArrayLike, dt: float | N
         If ``dt`` is missing for a ResetLoop or does not match a DiscreteLoop,
         ``reference`` is not 1-D and finite with at least 2 samples,
         ``noise_std < 0``, ``disturbance`` or ``noise`` has another length or is not
-        finite, or both ``noise`` and ``noise_std`` are given.
+        finite, or ``noise`` is given with ``noise_std`` or ``seed``.
     SimulationDivergedError
         If a state exceeds :data:`DIVERGENCE_BOUND` or is not finite.
 
