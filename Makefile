@@ -1,5 +1,6 @@
-# resetlab: `make all` rebuilds every result, `make test` runs the tests.
-# Both create .venv/ (the project installed editable with its dev extras) when it is missing.
+# resetlab: `make all` rebuilds every result, `make test` runs the tests, `make design` reruns
+# the automatic design (its files are committed in designs/, which make all reads).
+# All create .venv/ (the project installed editable with its dev extras) when it is missing.
 SHELL := bash
 .SHELLFLAGS := -euo pipefail -c
 .DELETE_ON_ERROR:
@@ -28,7 +29,16 @@ EXECUTED := $(foreach s,$(STEMS),$(BUILD)/notebooks/$(s).ipynb)
 LIB := $(filter-out %/paper/report.py %/paper/compare.py,$(wildcard $(ROOT)/lib/resetlab/*.py \
   $(ROOT)/lib/resetlab/*/*.py $(ROOT)/lib/resetlab/*/data/*))
 
-.PHONY: all test bench clean venv compare lint report lab
+# The committed designs (make design writes them; the design notebook reads them).
+DESIGNS := $(ROOT)/designs
+DESIGN_FILES := $(foreach f,case8.json case7_constrained.json search.json,$(DESIGNS)/$(f))
+# The tests on every core (pytest-xdist). The fast inner loop leaves out what runs notebooks,
+# a browser or a cluster, and the numerical checks of a tenth of a second or more; it runs in
+# one process (two workers would each pay the imports and first calls it is made of).
+TEST_WORKERS ?= auto
+FAST := not notebook and not browser and not cluster and not slow
+
+.PHONY: all test test-fast bench clean venv compare lint report lab design
 
 all: $(EXECUTED) compare report
 
@@ -51,8 +61,9 @@ $(BUILD)/notebooks/%.ipynb: $(ROOT)/notebooks/%.ipynb $(ROOT)/expected/%.csv $(L
 # open_loop's stamp); run alone (e.g. by the tests) it tunes them itself.
 $(BUILD)/notebooks/sensitivity.ipynb: $(BUILD)/notebooks/open_loop.ipynb
 
-# design scores Case 8 with the tracking notebook's calibration, which reads expected/tracking.csv.
-$(BUILD)/notebooks/design.ipynb: $(ROOT)/expected/tracking.csv
+# design checks and scores the committed Case 8 (designs/) with the tracking notebook's
+# calibration, which reads expected/tracking.csv.
+$(BUILD)/notebooks/design.ipynb: $(ROOT)/expected/tracking.csv $(DESIGN_FILES)
 
 # scorecard scores Case 8 (design's results/design_case8.json) with the same calibration, and
 # checks its cards of Cases 1-7 against the results of the notebooks that compute the same
@@ -84,7 +95,19 @@ lab: $(STAMP)
 	$(PY) -m jupyter lab $(if $(filter 0,$(shell id -u)),--allow-root) $(ROOT)/notebooks
 
 test: $(STAMP)
-	cd $(ROOT) && $(PY) -m pytest
+	cd $(ROOT) && $(PY) -m pytest -n $(TEST_WORKERS)
+
+test-fast: $(STAMP)
+	cd $(ROOT) && $(PY) -m pytest -m '$(FAST)' -q
+
+# The automatic design, seeded (the same files byte for byte on every run, whatever the
+# workers): the full search into designs/, then the quick one into designs/quick/ (the
+# files the tests rebuild and compare). Its evaluations spread over DESIGN_WORKERS local
+# processes (resetlab.sweep).
+DESIGN_WORKERS ?= 2
+design: $(STAMP)
+	$(PY) -m resetlab.paper.designs --budget full --seed 0 --workers $(DESIGN_WORKERS)
+	$(PY) -m resetlab.paper.designs --budget quick --seed 0 --workers 1
 
 bench: $(STAMP)
 	cd $(ROOT) && $(PY) -m pytest benchmarks -p no:randomly --benchmark-only \

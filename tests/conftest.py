@@ -1,11 +1,30 @@
 """Shared fixtures, and the two synthetic modal plants used in place of the calibrated one."""
 
+import os
+import re
+
 import numpy as np
 import pytest
 
+from quickbuild import QuickBuild
 from resetlab.paper import case_cglp
 from resetlab.plant import ModalPlant, Mode
 from resetlab.units import hz_to_rad
+
+#: Markers given by the fixtures a test uses (so that ``make test-fast`` leaves them out):
+#: the session's quick notebook runs, a browser, a Dask cluster, the automatic design's quick
+#: search and the scorecards of test_scorecard.
+FIXTURE_MARKERS = {"quick_build": "notebook", "browser": "browser", "cluster": "cluster",
+                   "client": "cluster", "made": "slow", "cards_quick": "slow",
+                   "cards_full": "slow", "toolbox_designs": "slow"}
+
+
+def pytest_collection_modifyitems(items):
+    for item in items:
+        for name, marker in FIXTURE_MARKERS.items():
+            if name in item.fixturenames:
+                item.add_marker(marker)
+
 
 #: The paper's three mode frequencies [Hz] (Sec. II: 710 Hz, 1150 Hz, a mode near 2582 Hz).
 MODE_HZ = (710.0, 1150.0, 2582.0)
@@ -59,8 +78,6 @@ def table_ii_case(request):
 def notebook_prerequisites() -> dict[str, list[str]]:
     """The Makefile's notebook-on-notebook prerequisites: ``{stem: [stems whose executed
     notebook its stamp depends on]}`` (``$(BUILD)/notebooks/<stem>.ipynb: ...`` lines)."""
-    import re
-
     from resetlab.paper.results import find_root
 
     text = (find_root() / "Makefile").read_text().replace("\\\n", " ")
@@ -68,3 +85,20 @@ def notebook_prerequisites() -> dict[str, list[str]]:
     for stem, deps in re.findall(r"^\$\(BUILD\)/notebooks/(\w+)\.ipynb:(.*)$", text, re.M):
         out.setdefault(stem, []).extend(re.findall(r"\$\(BUILD\)/notebooks/(\w+)\.ipynb", deps))
     return out
+
+
+@pytest.fixture(scope="session")
+def quick_build(tmp_path_factory, notebook_prerequisites) -> QuickBuild:
+    """The session's quick runs of the notebooks, one folder shared by every test and every
+    xdist worker (``quick_build("open_loop")`` is the folder once open_loop ran in it; see
+    ``tests/quickbuild.py``). The first use on a worker runs the notebooks nobody has
+    started yet, longest first."""
+    from resetlab.paper.results import find_root
+
+    base = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        base = base.parent  # the session's folder, common to the workers
+    stems = sorted(p.stem for p in (find_root() / "notebooks").glob("*.ipynb"))
+    build = QuickBuild(base / "quick-build", notebook_prerequisites, stems)
+    build.prebuild()
+    return build

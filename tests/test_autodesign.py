@@ -2,11 +2,11 @@
 does not use, the constraint checker tells the paper's cases apart, the objective gives Case 7
 back, and bad input is refused."""
 
+import json
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
-from numpy.testing import assert_allclose
 
 from resetlab.cglp import CgLp
 from resetlab.loop import DualLoop
@@ -23,10 +23,15 @@ from resetlab.paper.autodesign import (
     evaluate_design,
 )
 from resetlab.paper.cases import CASES, TrackingSpec, case_loop_blocks, tracking_controller
+from resetlab.paper.designs import CONFIRM, FILES, SEED, load_designs, write_designs
+from resetlab.paper.designs import main as designs_main
+from resetlab.paper.results import find_root
 from resetlab.units import db_to_mag, hz_to_rad, rad_to_deg, rad_to_hz
 
 W = hz_to_rad(np.geomspace(5.0, 8000.0, 4000))  # not the search's grids
 K_P_TABLE_V = CASES[7].tracking.k_p
+DESIGNS = find_root() / "designs"
+DESIGNS_QUICK = DESIGNS / "quick"
 
 
 @pytest.fixture(scope="module")
@@ -35,8 +40,25 @@ def stage():
 
 
 @pytest.fixture(scope="module")
-def quick(stage):
-    return design_case8(stage, budget="quick")
+def made(stage, tmp_path_factory):
+    """One quick ``make design`` (its function, :func:`write_designs`), its evaluations on a
+    thread pool of two: the design, the files it wrote, and the sizes of the map's calls."""
+    calls = []
+
+    def pool_map(function, items):
+        items = list(items)
+        calls.append(len(items))
+        with ThreadPoolExecutor(2) as pool:
+            return list(pool.map(function, items))
+
+    out = tmp_path_factory.mktemp("designs-quick")
+    design, paths = write_designs(out, budget="quick", map=pool_map, plant=stage)
+    return design, paths, calls
+
+
+@pytest.fixture(scope="module")
+def quick(made):
+    return made[0]
 
 
 # -- the quick design ------------------------------------------------------------------------------
@@ -80,8 +102,14 @@ def test_quick_design_is_stable_and_consistent(quick, stage):
     rebuilt = build_loop(quick.search_parameters(), quick.k_p, stage)
     w = hz_to_rad(np.geomspace(10.0, 5000.0, 200))
     np.testing.assert_allclose(rebuilt.open_loop(w), quick.loop.open_loop(w), rtol=1e-12)
-    # the margin bound that stops k_p is named, with its slack under 0.05 deg / 0.02 dB
-    assert set(quick.binding) & {"pm", "gm", "s_peak"}
+    # the bound that stops k_p is named: a predicted margin at its bound (slack under 0.05 deg
+    # / 0.02 dB), or, where the measured margins lowered the gain (make design's confirm =
+    # "margins"), the measured one nearest its bound, which holds
+    sim = quick.simulation
+    slack = {"pm": sim.pm_deg - 60.0, "gm": sim.gm_db - 6.0, "s_peak": 6.0 - sim.s_peak_db}
+    nearest = min(slack, key=slack.get)
+    assert (set(quick.binding) & {"pm", "gm", "s_peak"}
+            or (f"measured {nearest}" in quick.binding and slack[nearest] >= 0))
     h = quick.history
     # DE: a population of 3 x 11, once to start and once per generation; then the polish
     assert h.evaluations == 33 * (1 + h.generations) + h.polish_evaluations
@@ -107,22 +135,75 @@ def test_parameters_dict_rebuilds_the_loop(quick, stage):
     assert all(isinstance(v, float) for v in d.values())
 
 
-def test_the_map_is_used_and_changes_nothing(quick, stage):
-    """DE runs with updating='deferred': a thread-pool map gives the default map's design."""
-    calls = []
+def test_the_map_is_used_and_changes_nothing(made):
+    """DE runs with updating='deferred': every evaluation went through the map (a thread pool
+    here), and the files equal the committed quick design, which `make design` makes
+    serially (DESIGNS_QUICK below)."""
+    design, paths, calls = made
+    assert calls and sum(calls) > design.history.evaluations  # the constrained baseline too
+    assert [p.read_bytes() for p in paths] == [
+        (DESIGNS_QUICK / p.name).read_bytes() for p in paths]
 
-    def pool_map(function, items):
-        items = list(items)
-        calls.append(len(items))
-        with ThreadPoolExecutor(2) as pool:
-            return list(pool.map(function, items))
 
-    d = design_case8(stage, budget="quick", map=pool_map)
-    assert calls and sum(calls) == d.history.evaluations
-    assert d.parameters_dict() == quick.parameters_dict()
+def test_make_design_reproduces_the_committed_quick_files(made):
+    """`make design` with the committed seed rebuilds designs/quick/ byte for byte (the full
+    search, minutes long, is too long for a test: the quick one runs the same code on
+    coarser grids and a smaller population), and the files say what made them."""
+    _, paths, _ = made
+    assert sorted(p.name for p in paths) == sorted(FILES)
+    for p in paths:
+        assert p.read_bytes() == (DESIGNS_QUICK / p.name).read_bytes(), p.name
+    record = json.loads((DESIGNS_QUICK / "search.json").read_text())
+    assert (record["budget"], record["seed"], record["confirm"]) == ("quick", SEED, CONFIRM)
+    makefile = (find_root() / "Makefile").read_text()
+    assert "-m resetlab.paper.designs --budget full --seed 0" in makefile
+    assert "-m resetlab.paper.designs --budget quick --seed 0" in makefile
+
+
+@pytest.mark.slow
+def test_the_committed_files_load_to_the_searched_loops(stage):
+    """Each committed design file (full and quick) loads to the loop the search built from
+    its recorded parameters and gain, bit for bit: the CgLp is written by phase lead."""
+    w = hz_to_rad(np.geomspace(10.0, 5000.0, 300))
+    for folder in (DESIGNS, DESIGNS_QUICK):
+        d = load_designs(folder)
+        for spec, rec in ((d.case8, d.search["case8"]),
+                          (d.case7_constrained, d.search["case7_constrained"])):
+            a = spec.loop(stage)
+            b = build_loop(rec["parameters"], rec["k_p"], stage)
+            for n in (1, 3):
+                assert np.array_equal(a.open_loop(w, n), b.open_loop(w, n))
+            assert np.array_equal(a.sensitivity(w, 1), b.sensitivity(w, 1))
+
+
+def test_designs_command_line_refuses_bad_arguments(capsys):
+    for argv, match in ((["--budget", "huge"], "invalid choice"),
+                        (["--seed", "-1"], "--seed must be >= 0"),
+                        (["--workers", "0"], "--workers must be >= 1")):
+        with pytest.raises(SystemExit) as exc:
+            designs_main(argv)
+        assert exc.value.code == 2
+        assert match in capsys.readouterr().err
+
+
+def test_load_designs_names_what_is_missing_or_malformed(tmp_path):
+    with pytest.raises(FileNotFoundError, match=r"case8.json: no such design file; `make "
+                                                r"design` writes it"):
+        load_designs(tmp_path)
+    for name in FILES:
+        (tmp_path / name).write_bytes((DESIGNS_QUICK / name).read_bytes())
+    (tmp_path / "search.json").write_text('{"schema": "other"}')
+    with pytest.raises(ValueError, match="not a design search record"):
+        load_designs(tmp_path)
+    record = json.loads((DESIGNS_QUICK / "search.json").read_text())
+    record["case8"]["k_p"] = -1.0
+    (tmp_path / "search.json").write_text(json.dumps(record))
+    with pytest.raises(ValueError, match=r"case8.k_p must be a number > 0; got -1.0"):
+        load_designs(tmp_path)
 
 
 # -- the constraint checker ------------------------------------------------------------------------
+@pytest.mark.slow
 def test_nine_harmonics_miss_what_the_checker_needs():
     """Case 4 at 20 Hz: the sampled loop resets six times per period; 9 harmonics predict 2,
     N_HARMONICS (31) predict 6."""
@@ -131,6 +212,7 @@ def test_nine_harmonics_miss_what_the_checker_needs():
     assert loop.pseudo_sensitivity(w, N_HARMONICS).resets_per_period[0] == 6
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case, band_hz", [(4, (20.0, 59.6)), (5, (20.0, 96.2))])
 def test_checker_rejects_the_unshaped_cases(case, band_hz):
     """Cases 4 and 5 meet PM, GM and |S| but reset more than twice per period (predicted)."""
@@ -140,6 +222,7 @@ def test_checker_rejects_the_unshaped_cases(case, band_hz):
     np.testing.assert_allclose(c.f_multiple_resets_hz, band_hz, rtol=2.5e-2)
 
 
+@pytest.mark.slow
 def test_checker_rejects_case5_at_80_hz_and_simulation_case4():
     """At 80 Hz the prediction flags Case 5 (six resets) but not Case 4; the simulation flags
     both (the paper's Fig. 6), which is why the search counts simulated resets too."""
@@ -152,6 +235,7 @@ def test_checker_rejects_case5_at_80_hz_and_simulation_case4():
     assert sim.resets_per_period[near_80] == 6.0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", [6, 7])
 def test_checker_accepts_the_shaped_cases(case):
     c = check_constraints(paper_case(case))
@@ -177,6 +261,7 @@ def test_case7_parameters_rebuild_case7():
                                paper_case(7).open_loop(w), rtol=1e-9)
 
 
+@pytest.mark.slow
 def test_objective_reproduces_case7_omega_b():
     """The objective at Case 7's parameters and Table V's k_p gives Case 7's omega_b
     (305.9 Hz on the calibrated model)."""
@@ -190,6 +275,7 @@ def test_objective_reproduces_case7_omega_b():
                                                                               rel=1e-5)
 
 
+@pytest.mark.slow
 def test_objective_gain_is_the_largest_admissible():
     """With k_p free, Case 7's gain is stopped by the |S| peak: exactly 6 dB on the grid at it,
     above 6 dB at one part in 1e6 more (PM and GM keep slack)."""
@@ -244,6 +330,7 @@ def test_parameters_are_checked(change, error, match):
         build_loop(p, 1.0)
 
 
+@pytest.mark.slow
 def test_other_bad_inputs():
     p = case7_parameters()
     with pytest.raises(TypeError, match="parameters"):
@@ -278,6 +365,6 @@ def test_the_design_as_a_controller_file(quick, tmp_path):
     path = save_spec(quick.spec(), tmp_path / "case8.json")
     loop = load_spec(path).loop(quick.loop.plant)
     w = np.geomspace(hz_to_rad(10.0), hz_to_rad(5000.0), 200)
-    # the same blocks built by the spec module's route: rounding of the corner round trip
-    assert_allclose(loop.open_loop(w, 1), quick.loop.open_loop(w, 1), rtol=1e-9)
-    assert_allclose(loop.sensitivity(w, 3), quick.loop.sensitivity(w, 3), rtol=1e-8)
+    # the CgLp by phase lead: the spec module builds the search's blocks from the same numbers
+    assert np.array_equal(loop.open_loop(w, 1), quick.loop.open_loop(w, 1))
+    assert np.array_equal(loop.sensitivity(w, 3), quick.loop.sensitivity(w, 3))

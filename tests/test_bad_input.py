@@ -196,6 +196,7 @@ CASES = [
 ]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("call, exc, pattern", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
 def test_bad_input_is_refused_clearly(call, exc, pattern, tmp_path):
     with pytest.raises(exc, match=pattern):

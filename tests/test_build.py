@@ -3,8 +3,10 @@ a notebook reads is a prerequisite of its stamp."""
 
 from __future__ import annotations
 
+import json
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -18,20 +20,56 @@ from resetlab.paper.results import find_root
 
 ROOT = find_root()
 STEMS = sorted(p.stem for p in (ROOT / "notebooks").glob("*.ipynb"))
+#: A small purpose-made checkout (one notebook, ``probe``, and its expected file): the runner
+#: is tested on it, not on the paper's notebooks, whose physics the notebook tests check.
+PROBE = Path(__file__).parent / "data" / "probe"
 
 
-def _runner(stem: str, out: Path) -> subprocess.Popen:
-    """The runner in a session of its own (so that SIGINT reaches its whole group)."""
-    args = [sys.executable, "-m", "resetlab.paper.runner", stem, "--out-dir", str(out),
-            "-p", "quick", "True"]
-    return subprocess.Popen(args, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, start_new_session=True)
+@pytest.fixture
+def probe(tmp_path) -> dict[str, str]:
+    """The environment of a throwaway checkout holding the probe notebook
+    (``RESETLAB_ROOT`` names it)."""
+    repo = tmp_path / "repo"
+    shutil.copytree(PROBE, repo)
+    return {**os.environ, "RESETLAB_ROOT": str(repo)}
 
 
-def _run(stem: str, out: Path, *params: str, env=None) -> subprocess.CompletedProcess:
-    args = [sys.executable, "-m", "resetlab.paper.runner", stem, "--out-dir", str(out),
+@pytest.fixture(scope="module")
+def clean(tmp_path_factory) -> dict[str, bytes]:
+    """The results and figures of one clean run of the probe, which the other runs must give."""
+    repo = tmp_path_factory.mktemp("probe-repo") / "repo"
+    shutil.copytree(PROBE, repo)
+    out = repo.parent / "clean"
+    proc = _run(out, {**os.environ, "RESETLAB_ROOT": str(repo)})
+    assert proc.returncode == 0, proc.stderr
+    return _files(out)
+
+
+def _args(out: Path, params: tuple[str, ...]) -> list[str]:
+    return [sys.executable, "-m", "resetlab.paper.runner", "probe", "--out-dir", str(out),
             "-p", "quick", "True", *params]
-    return subprocess.run(args, cwd=ROOT, capture_output=True, text=True, env=env, timeout=300)
+
+
+def _runner(out: Path, env: dict, *params: str) -> subprocess.Popen:
+    """The runner in a session of its own (so that SIGINT reaches its whole group)."""
+    return subprocess.Popen(_args(out, params), cwd=ROOT, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True, env=env)
+
+
+def _run(out: Path, env: dict, *params: str) -> subprocess.CompletedProcess:
+    return subprocess.run(_args(out, params), cwd=ROOT, capture_output=True, text=True,
+                          env=env, timeout=300)
+
+
+def _holding(partial: Path) -> bool:
+    """papermill's copy of the running notebook says the cell that holds is executing."""
+    try:
+        nb = json.loads(partial.read_text())
+    except (OSError, ValueError):
+        return False
+    return any("time.sleep(hold_s)" in "".join(c["source"])
+               and c["metadata"].get("papermill", {}).get("status") == "running"
+               for c in nb["cells"])
 
 
 def _files(folder: Path) -> dict[str, bytes]:
@@ -39,23 +77,37 @@ def _files(folder: Path) -> dict[str, bytes]:
             if p.is_file() and p.parent.name in ("results", "figures")}
 
 
+def test_the_probe_is_a_notebook_of_the_suite_s_kind():
+    """The probe keeps the rules of the suite's notebooks (one literal parameters cell with
+    ``quick`` and ``out_dir``, a kernelspec, no outputs, an expected file), so that what the
+    runner does with it is what it does with theirs."""
+    nb = nbformat.read(PROBE / "notebooks" / "probe.ipynb", as_version=4)
+    nbformat.validate(nb)
+    assert nb.metadata.kernelspec.name == "python3"
+    assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code")
+    (params,) = [c for c in nb.cells if "parameters" in c.metadata.get("tags", [])]
+    assert {"quick", "out_dir", "hold_s"} <= set(re.findall(r"^(\w+) =", params.source, re.M))
+    assert "raise_on_mismatch" in nb.cells[-1].source
+    assert (PROBE / "expected" / "probe.csv").is_file()
+
+
 @pytest.mark.notebook
 @pytest.mark.parametrize("when", ["while starting", "while the kernel runs"])
-def test_ctrl_c_leaves_no_stamp_and_the_next_run_completes(tmp_path, when):
+def test_ctrl_c_leaves_no_stamp_and_the_next_run_completes(tmp_path, probe, clean, when):
     """SIGINT to the whole process group, as Ctrl-C in a terminal sends it to make and its
     children. Whenever it arrives: no executed notebook (the stamp of make), no temporary
     file; the next run completes and its outputs equal a clean run's. Once the runner is up
     (the kernel runs) it exits 130 with one line instead of a traceback."""
     out = tmp_path / "interrupted"
-    proc = _runner("shaping_filter", out)
-    partial = out / "notebooks" / ".shaping_filter.partial.ipynb"
+    partial = out / "notebooks" / ".probe.partial.ipynb"
     if when == "while starting":
+        proc = _runner(out, probe)
         time.sleep(0.3)
-    else:
-        deadline = time.time() + 60
-        while not partial.exists() and time.time() < deadline and proc.poll() is None:
+    else:  # the kernel holds in its first cell until interrupted
+        proc = _runner(out, probe, "-p", "hold_s", "60.0")
+        deadline = time.time() + 120
+        while not _holding(partial) and time.time() < deadline and proc.poll() is None:
             time.sleep(0.05)
-        time.sleep(1.0)
     os.killpg(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     if proc.returncode == 0:
@@ -65,50 +117,41 @@ def test_ctrl_c_leaves_no_stamp_and_the_next_run_completes(tmp_path, when):
         assert proc.returncode == 130, err
         assert len(err.strip().splitlines()) <= 2, err  # one line, not a traceback
         assert "interrupted" in err
-    assert not (out / "notebooks" / "shaping_filter.ipynb").exists()
+    assert not (out / "notebooks" / "probe.ipynb").exists()
     leftovers = [p for p in out.rglob("*") if p.name.startswith(".")] if out.exists() else []
     assert not leftovers, leftovers  # no half-written notebook, result or figure
-    again = _run("shaping_filter", out)
+    again = _run(out, probe)
     assert again.returncode == 0, again.stderr
-    clean = tmp_path / "clean"
-    assert _run("shaping_filter", clean).returncode == 0
-    assert _files(out) == _files(clean)
+    assert _files(out) == clean
 
 
 @pytest.mark.notebook
-def test_two_runs_give_byte_identical_results_and_figures(tmp_path):
+def test_two_runs_give_byte_identical_results_and_figures(tmp_path, probe, clean):
     """Results (CSV) and figures (PNG and PDF, no timestamps) are byte-identical run to run."""
-    a, b = tmp_path / "a", tmp_path / "b"
-    for out in (a, b):
-        proc = _run("cglp_hosidf", out)
-        assert proc.returncode == 0, proc.stderr
-    fa, fb = _files(a), _files(b)
+    proc = _run(tmp_path / "b", probe)
+    assert proc.returncode == 0, proc.stderr
+    fa, fb = clean, _files(tmp_path / "b")
     assert any(k.endswith(".png") for k in fa) and any(k.endswith(".pdf") for k in fa)
+    assert any(k.endswith(".csv") for k in fa)
     assert fa.keys() == fb.keys()
     assert [k for k in fa if fa[k] != fb[k]] == []
 
 
 @pytest.mark.notebook
-def test_a_failing_notebook_prints_the_failing_rows_in_one_message(tmp_path):
+def test_a_failing_notebook_prints_the_failing_rows_in_one_message(tmp_path, probe):
     """A comparison failure ends in one error line naming the row with the paper's and our
     values, and leaves no stamp (the executed copy is kept as <stem>.failed.ipynb)."""
-    import shutil
-
-    root = tmp_path / "repo"
-    shutil.copytree(ROOT / "notebooks", root / "notebooks")
-    shutil.copytree(ROOT / "expected", root / "expected")
-    path = root / "expected" / "cglp_hosidf.csv"
+    path = Path(probe["RESETLAB_ROOT"]) / "expected" / "probe.csv"
     text = path.read_text()
-    assert "405.6638" in text
-    path.write_text(text.replace("405.6638", "415.6638"))
-    env = {**os.environ, "RESETLAB_ROOT": str(root)}
-    proc = _run("cglp_hosidf", tmp_path / "out", env=env)
+    assert ",1.6190," in text
+    path.write_text(text.replace(",1.6190,", ",1.6290,"))
+    proc = _run(tmp_path / "out", probe)
     err = proc.stderr
     assert proc.returncode == 1
-    assert "omega_f" in err and "415.664" in err and "405.66" in err, err
+    assert "clegg_gain" in err and "paper 1.629" in err and "reproduced 1.61899" in err, err
     assert "Traceback" not in err
-    assert not (tmp_path / "out" / "notebooks" / "cglp_hosidf.ipynb").exists()
-    assert (tmp_path / "out" / "notebooks" / "cglp_hosidf.failed.ipynb").exists()
+    assert not (tmp_path / "out" / "notebooks" / "probe.ipynb").exists()
+    assert (tmp_path / "out" / "notebooks" / "probe.failed.ipynb").exists()
 
 
 def test_each_notebook_reads_only_its_declared_inputs():
@@ -141,15 +184,15 @@ def test_the_scorecard_stamp_follows_what_it_reads(notebook_prerequisites):
         assert call in code
 
 
+@pytest.mark.slow
 def test_editing_an_input_makes_its_notebook_out_of_date(tmp_path):
     """make's own view, on a copy of the repository with fresh stamps (a dry run): touching the
     expected file, the notebook or a library source of one stem reruns exactly what reads it."""
-    import shutil
 
     if shutil.which("make") is None:
         pytest.skip("make is not installed")
     repo = tmp_path / "repo"
-    for name in ("notebooks", "expected", "lib"):
+    for name in ("notebooks", "expected", "lib", "designs"):
         shutil.copytree(ROOT / name, repo / name, ignore=shutil.ignore_patterns("__pycache__"))
     for name in ("Makefile", "pyproject.toml"):
         shutil.copy(ROOT / name, repo / name)
@@ -177,6 +220,9 @@ def test_editing_an_input_makes_its_notebook_out_of_date(tmp_path):
     assert stale("expected/open_loop.csv") == {"open_loop", "sensitivity", "scorecard"}
     assert stale("notebooks/tracking.ipynb") == {"tracking", "scorecard"}
     assert stale("notebooks/design.ipynb") == {"design", "scorecard"}
+    for name in ("case8.json", "case7_constrained.json", "search.json"):  # make design's
+        assert stale(f"designs/{name}") == {"design", "scorecard"}
+    assert stale("designs/quick/case8.json") == set()  # the tests' reference only
     assert stale("expected/tracking.csv") == {"tracking", "design", "scorecard"}
     assert stale("expected/scorecard.csv") == {"scorecard"}
     assert stale("lib/resetlab/hosidf.py") == set(STEMS)

@@ -14,6 +14,7 @@ def stored():
     return load_stage()
 
 
+@pytest.mark.slow
 def test_stored_plant_meets_table_vi(stored):
     cells = cal.model_cells(stored)
     targets = cal.table_vi_targets()
@@ -41,6 +42,7 @@ def test_case5_contradiction_is_plant_independent():
         assert pair["min_phase_difference_deg"] > 3.0
 
 
+@pytest.mark.slow
 def test_grid_evaluation_matches_refined_analysis(stored):
     ev = cal._Evaluator(stored)
     fast = ev.cells(stored)
@@ -63,11 +65,13 @@ def test_calibration_reproduces_stored_parameters(stored):
         assert abs(new[c.quantity, c.case] - old[c.quantity, c.case]) < 0.05 * c.tolerance
 
 
+@pytest.mark.slow
 def test_calibration_warns_when_it_stops_early():
     with pytest.warns(RuntimeWarning, match="did not converge"):
         cal.calibrate_plant(n_starts=1, max_nfev=1)
 
 
+@pytest.mark.slow
 def test_sensitivity_signs(stored):
     s = cal.parameter_sensitivity(stored, 1.1)
     # more gain: higher crossover, less gain margin; a longer delay: lower crossover

@@ -133,6 +133,7 @@ def loops():
     return {k: paper_case(k) for k in range(1, 8)}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("k", range(1, 8))
 def test_paper_case_blocks(loops, k):
     loop = loops[k]

@@ -79,6 +79,7 @@ def toolbox_designs():
     return {p: design_shaping_max_phase(K_INF, W_R, p, W_PK, PHI_MAX) for p in (3, 4)}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("order", [3, 4])
 def test_toolbox_example_orders_3_and_4(toolbox_designs, order):
     """Orders 3 and 4 meet every constraint and reach the 15 deg bound (seen 15.000000 deg)."""
@@ -120,6 +121,7 @@ def _order2_peaks(k_inf, a1_grid):
     return np.array(peaks)
 
 
+@pytest.mark.slow
 def test_toolbox_example_order_2_is_infeasible():
     """Order 2 cannot put its phase peak at 100 Hz (3.24 omega_r): every order-2 shaping filter
     with k_inf = 0.3 peaks at 9.35 omega_r or above (289 Hz); so the design reports infeasible,
@@ -136,6 +138,7 @@ def test_toolbox_example_order_2_is_infeasible():
     assert np.all(d.filter.poles().real < 0) and np.all(d.filter.zeros().real < 0)
 
 
+@pytest.mark.slow
 def test_phase_max_out_of_reach_gives_the_highest_peak_below_it():
     """Asking 80 deg of order 3: feasible, peak 69.92 deg < 80 deg, held there by the damping
     floor (the zeros just below the peak sit at zeta_min); with zeta_min = 0.02 the 80 deg is
@@ -152,6 +155,7 @@ def test_phase_max_out_of_reach_gives_the_highest_peak_below_it():
     assert sharper.feasible and sharper.phase_at_peak == pytest.approx(phi, abs=1e-9)
 
 
+@pytest.mark.slow
 def test_same_seed_same_design():
     d1, d2 = (design_shaping_max_phase(K_INF, W_R, 3, W_PK, PHI_MAX, starts=4, seed=7)
               for _ in range(2))
@@ -279,6 +283,7 @@ def _best_gain_by_stability_margins(z):
     return lo, wc
 
 
+@pytest.mark.slow
 def test_one_parameter_against_brute_force():
     """tune_loop's lead corner and crossover against a brute-force grid of z (40 points over
     three decades, then 41 within +-10 % of the best), each tuned by bisection on
@@ -301,6 +306,7 @@ def test_one_parameter_against_brute_force():
     assert wgc == pytest.approx(t.margins.omega_b, rel=1e-9)
 
 
+@pytest.mark.slow
 def test_unit_open_loop_replaces_building_in_the_search():
     """With unit_open_loop the search builds no loop: build is called twice (refined GM and the
     result), and the answer is the same as building each time."""
@@ -367,6 +373,7 @@ def test_tune_loop_bad_input(kw, error, match):
         _tune(**kw)
 
 
+@pytest.mark.slow
 def test_reset_loop_with_a_cglp():
     """tune_loop on a ResetLoop with a CgLp, the gain in C_pos: L_1 scales exactly with the gain
     (the reset element is homogeneous), the gain agrees with a bisection on ResetLoop.margins

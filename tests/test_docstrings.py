@@ -290,6 +290,7 @@ def test_examples_exist(qual):
         f"{qual}: no Examples section with a doctest")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("modname", CORE_MODULES)
 def test_doctests(modname, capsys):
     module = importlib.import_module(modname)

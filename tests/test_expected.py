@@ -278,17 +278,10 @@ def test_cli_counts_the_examples_as_their_own_targets(tmp_path, capsys):
 
 
 @pytest.fixture(scope="module")
-def built(tmp_path_factory):
-    """The build's open_loop results; without a full build (a fresh clone in CI), a quick run
-    (its pinned tolerances cover the quick-vs-full difference, expected/README.md)."""
-    path = ex.find_root() / "build" / "results" / "open_loop.csv"
-    if path.is_file():
-        return path.parent.parent
-    from resetlab.paper.runner import run_notebook
-
-    out = tmp_path_factory.mktemp("open_loop_quick")
-    run_notebook("open_loop", {"quick": True}, out)
-    return out
+def built(quick_build):
+    """The session's quick run of open_loop (its pinned tolerances cover the quick-vs-full
+    difference, expected/README.md)."""
+    return quick_build("open_loop")
 
 
 @pytest.mark.notebook
@@ -317,17 +310,16 @@ def test_moved_pinned_value_fails_the_real_build(tmp_path, built):
 
 
 @pytest.mark.notebook
-def test_wrong_expected_value_fails_a_real_stem(tmp_path):
-    """Copy expected/, corrupt one Table II value, and the notebook's own results fail."""
-    from resetlab.paper.runner import run_notebook
-
+def test_wrong_expected_value_fails_a_real_stem(tmp_path, quick_build):
+    """Copy expected/, corrupt one Table II value, and the notebook's own results (the
+    session's quick run) fail."""
     exp_dir = tmp_path / "expected"
     shutil.copytree(ex.expected_dir(), exp_dir)
-    run_notebook("cglp_hosidf", {"quick": True}, tmp_path / "build")
-    assert ex.compare_stem("cglp_hosidf", tmp_path / "build", exp_dir).ok
+    build = quick_build("cglp_hosidf")
+    assert ex.compare_stem("cglp_hosidf", build, exp_dir).ok
     path = exp_dir / "cglp_hosidf.csv"
     path.write_text(path.read_text().replace("161.6139", "161.6239"))
-    cmp = ex.compare_stem("cglp_hosidf", tmp_path / "build", exp_dir)
+    cmp = ex.compare_stem("cglp_hosidf", build, exp_dir)
     assert [r.expected.key for r in cmp.failures] == [("Table II", 2, "omega_r")]
 
 

@@ -23,6 +23,7 @@ def loops(stand_in_plant):
 
 
 # -- measured frequency responses ----------------------------------------------------------------
+@pytest.mark.slow
 def test_linear_measurement_equals_discrete_response(loops):
     """A linear loop's measured L, T, S are its discrete frequency response at z = e^{j w dt}."""
     dl = loops[1]

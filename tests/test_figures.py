@@ -17,7 +17,6 @@ from resetlab.experiment import MeasuredResponse
 from resetlab.paper import case_cglp, case_shaping, figures, load_stage, paper_case
 from resetlab.paper.cases import SHAPING_TABLE
 from resetlab.paper.results import EXAMPLE_STEMS, find_root
-from resetlab.paper.runner import run_notebook
 from resetlab.units import hz_to_rad, rad_to_hz
 
 F_HZ = np.geomspace(10.0, 2000.0, 40)
@@ -45,6 +44,7 @@ def _legends(ax):
 
 # -- resetlab.plotting -----------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_heatmap_labels_and_shape():
     fig, ax = plotting.heatmap(np.arange(6.0).reshape(2, 3), ["a", "b"], ["x", "y", "z"],
                                title="t", xlabel="cell", colorbar_label="c", vmin=-1, vmax=1)
@@ -56,6 +56,7 @@ def test_heatmap_labels_and_shape():
         plotting.heatmap(np.zeros((3, 3)), ["a", "b"], ["x", "y", "z"])
 
 
+@pytest.mark.slow
 def test_save_figure_writes_png_and_pdf_and_keeps_the_figure_open(tmp_path):
     fig, axes = plotting.bode_axes("t")
     paths = plotting.save_figure(fig, tmp_path, "stem", "name")
@@ -68,6 +69,7 @@ def test_save_figure_writes_png_and_pdf_and_keeps_the_figure_open(tmp_path):
 
 # -- resetlab.paper.figures, one test per figure -----------------------------------------------
 
+@pytest.mark.slow
 def test_fig1b_plant():
     plant = load_stage()
     fig = figures.fig1b_plant(plant, F_HZ)
@@ -91,6 +93,7 @@ def test_plant_sensitivity_map():
     assert "+10 %" in fig.axes[0].get_title()
 
 
+@pytest.mark.slow
 def test_fig3_cglp_hosidf():
     designs = {float(p): case_cglp(k) for p, k in ((5, 2), (10, 3), (15, 4), (20, 5))}
     fig = figures.fig3_cglp_hosidf(designs, F_HZ)
@@ -101,6 +104,7 @@ def test_fig3_cglp_hosidf():
     assert h1.get_color() == h3.get_color() and h3.get_linestyle() == "--"
 
 
+@pytest.mark.slow
 def test_fig4_open_loop(loops):
     fig = figures.fig4_open_loop(loops, F_HZ, title="Fig. 9")
     assert isinstance(fig, Figure) and _lines(fig) == [5 + 4 + 1, 5 + 4 + 1]  # L_1, L_3, 0 dB
@@ -108,6 +112,7 @@ def test_fig4_open_loop(loops):
     assert len(fig.axes[0].get_legend().get_texts()) == 5
 
 
+@pytest.mark.slow
 def test_fig5_sensitivity(loops):
     pseudo = {k: lp.pseudo_sensitivity(hz_to_rad(F_HZ)) for k, lp in loops.items()}
     fig = figures.fig5_sensitivity(loops, pseudo, F_HZ, title="Fig. 5")
@@ -148,6 +153,7 @@ def test_resets_scan():
     assert fig.axes[1].get_ylim() == (0, 7)
 
 
+@pytest.mark.slow
 def test_fig7_and_fig8_shaping_filter():
     shaping = {k: case_shaping(k) for k in (6, 7)}
     fig = figures.fig7_shaping_filter(shaping, F_HZ, 200.0)
@@ -182,6 +188,7 @@ def _measured(loop, omega, multiple=()):
                             np.abs(s), np.full(omega.size, 4), loop.reset is not None)
 
 
+@pytest.mark.slow
 def test_fig9_fig10_fig11_measured(loops):
     omega = hz_to_rad(F_HZ[::4])
     meas = {k: _measured(lp, omega, (0, 1) if k in (4, 5) else ()) for k, lp in loops.items()}
@@ -210,11 +217,26 @@ def test_fig12_tracking():
     assert "sigma = 1.00 nm" in fig.get_suptitle()
 
 
+@pytest.mark.slow
+def test_design_search_draws_the_search_and_its_outcomes():
+    best = [float("nan"), 340.0, 395.5, 395.5, 429.0]
+    fig = figures.design_search(best, {"feasible": 30, "cglp": 5, "no gain": 12},
+                                {"Case 7 (table_v)": 305.9, "Case 7 (tuned)": 356.3}, 409.4)
+    ax, bx = fig.axes
+    step = ax.lines[0]
+    np.testing.assert_array_equal(step.get_ydata(), best)  # one step per generation
+    assert ax.lines[1].get_ydata()[0] == 409.4  # Case 8 at the last generation
+    assert [ln.get_ydata()[0] for ln in ax.lines[2:]] == [305.9, 356.3]
+    # feasible first, then the rejections by count
+    assert [t.get_text() for t in bx.get_yticklabels()] == ["feasible", "no gain", "cglp"]
+    assert [p.get_width() for p in bx.patches] == [30, 12, 5]
+
+
 def test_every_figure_function_is_tested():
     tested = {"fig1b_plant", "plant_sensitivity_map", "fig3_cglp_hosidf", "fig4_open_loop",
               "fig5_sensitivity", "fig6_multiple_resets", "resets_scan", "fig7_shaping_filter",
               "fractional_fit", "fig8_shaped_hosidf", "fig10_closed_loop", "fig9_measured",
-              "fig10_measured", "fig11_measured", "fig12_tracking",
+              "fig10_measured", "fig11_measured", "fig12_tracking", "design_search",
               "scorecard_figure"}  # tested in test_scorecard.py
     assert set(figures.__all__) - {"COLORS", "case_style", "lead_style"} == tested
 
@@ -226,6 +248,7 @@ def _figure_cells(nb):
             if c.cell_type == "code" and "save_figure(" in c.source]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
 def test_notebook_figures_come_from_the_library_and_are_explained(path):
     """Figure cells call resetlab.paper.figures (the library's examples: resetlab.plotting) and
@@ -244,16 +267,18 @@ def test_notebook_figures_come_from_the_library_and_are_explained(path):
 
 
 @pytest.mark.notebook
-def test_executed_notebook_shows_its_figures_inline(tmp_path):
-    """Each figure cell of an executed notebook holds exactly one image/png output."""
-    executed = run_notebook("shaping_filter", {"quick": True}, tmp_path)
+def test_executed_notebook_shows_its_figures_inline(quick_build):
+    """Each figure cell of an executed notebook (the session's quick run) holds exactly one
+    image/png output."""
+    build = quick_build("shaping_filter")
+    executed = build / "notebooks" / "shaping_filter.ipynb"
     nb = nbformat.read(executed, as_version=4)
     cells = _figure_cells(nb)
     images = {i: sum("image/png" in o.get("data", {}) for o in c.get("outputs", []))
               for i, c in enumerate(nb.cells) if c.cell_type == "code"}
     assert [i for i, n in images.items() if n] == cells
     assert all(images[i] == 1 for i in cells)
-    saved = sorted(p.name for p in (tmp_path / "figures").glob("shaping_filter_*.png"))
+    saved = sorted(p.name for p in (build / "figures").glob("shaping_filter_*.png"))
     assert len(saved) == len(cells)
     assert json.loads(executed.read_text())["metadata"]["kernelspec"]["name"] == "python3"
 

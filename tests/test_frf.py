@@ -181,6 +181,7 @@ def test_estimate_delay_of_the_stand_in_is_a_good_start(stand_in_plant):
 
 
 # -- fits of exact data -----------------------------------------------------------------------
+@pytest.mark.slow
 @pytest.mark.parametrize("relative_degree", [1, 2])
 def test_fit_recovers_a_delayed_mass_spring_damper(mass_spring, relative_degree):
     h = mass_spring.frequency_response(OMEGA)
@@ -203,6 +204,7 @@ def test_fit_recovers_a_delayed_mass_spring_damper(mass_spring, relative_degree)
     # (measured: 1.1 ns, 8e-12 dB, 5e-11 deg)
     (1, 1e-8, 1e-7, 1e-6),
 ])
+@pytest.mark.slow
 def test_fit_recovers_the_stand_in_plant(stand_in_plant, relative_degree, delay_tol, db_tol,
                                          deg_tol):
     h = stand_in_plant.frequency_response(OMEGA)
@@ -223,6 +225,7 @@ def test_fit_with_a_given_delay_keeps_it(stand_in_plant):
     assert fit.error_db_max < 1e-9 and fit.error_deg_max < 1e-8
 
 
+@pytest.mark.slow
 def test_fit_on_a_band_uses_only_its_points(stand_in_plant):
     h = stand_in_plant.frequency_response(OMEGA)
     band = (hz_to_rad(20.0), hz_to_rad(4000.0))
@@ -245,6 +248,7 @@ def noisy_fit(stand_in_plant):
     return fit_plant(data, 7, relative_degree=3), h
 
 
+@pytest.mark.slow
 def test_noisy_fit_reports_the_noise_level(noisy_fit):
     fit, _ = noisy_fit
     # log(1 + eps) ~ eps: log-magnitude and phase errors each have RMS NOISE/sqrt(2)
@@ -273,6 +277,7 @@ def test_noisy_fit_is_close_to_the_true_plant(noisy_fit):
     assert abs(fit.delay - 150e-6) < 1e-6
 
 
+@pytest.mark.slow
 def test_a_measured_file_to_a_plant(tmp_path, stand_in_plant):
     """The path a lab takes: a CSV of the measurement, loaded and fitted."""
     data = as_frd(OMEGA, stand_in_plant.frequency_response(OMEGA))
@@ -284,6 +289,7 @@ def test_a_measured_file_to_a_plant(tmp_path, stand_in_plant):
 
 
 # -- the fitted plant simulates ---------------------------------------------------------------
+@pytest.mark.slow
 def test_fitted_plant_is_strictly_proper_stable_state_space(stand_in_plant, mass_spring):
     for plant, order in ((stand_in_plant, 7), (mass_spring, 2)):
         fit = fit_plant(as_frd(OMEGA, plant.frequency_response(OMEGA)), order)
@@ -293,6 +299,7 @@ def test_fitted_plant_is_strictly_proper_stable_state_space(stand_in_plant, mass
         assert np.all(ct.poles(system).real < 0)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("which", ["stand_in", "mass_spring"])
 def test_fitted_plant_sampled_as_the_simulator_does(request, which):
     plant = request.getfixturevalue("stand_in_plant" if which == "stand_in" else "mass_spring")
@@ -317,12 +324,14 @@ def test_fitted_plant_sampled_as_the_simulator_does(request, which):
 
 
 # -- what a fit cannot do, and bad input ------------------------------------------------------
+@pytest.mark.slow
 def test_a_poor_fit_is_reported_not_raised(stand_in_plant):
     fit = fit_plant(as_frd(OMEGA, stand_in_plant.frequency_response(OMEGA)), 1)
     assert fit.error_db_max > 10 and fit.error_deg_max > 30  # one pole for three modes
     assert np.isfinite([fit.error_db_rms, fit.error_deg_rms, fit.relative_error_max]).all()
 
 
+@pytest.mark.slow
 def test_an_unstable_plant_is_fitted_by_a_stable_model():
     unstable = DelayedPlant(ct.tf([1e4], [1.0, -50.0, 1e4]), 1e-4)
     fit = fit_plant(as_frd(OMEGA, unstable.frequency_response(OMEGA)), 2)

@@ -54,6 +54,7 @@ def _random_element(rng, n_states):
     return rl.ResetElement(A, B, C, rng.uniform(-1, 1), np.diag(gammas))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("n_states", [1, 2, 3])
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_against_periodic_simulation(n_states, seed):

@@ -112,6 +112,7 @@ def test_loop_closes_exactly():
 
 
 # -- rate independence -------------------------------------------------------------------------
+@pytest.mark.slow
 def test_rate_independent_triangles_at_1_and_300_hz():
     """Triangles at 1.002 Hz and 297.6 Hz sampled at 30 us (33,264 and 112 samples per period,
     so that the peaks fall on samples) trace the same curve: the fast run's samples are a
@@ -172,6 +173,7 @@ def test_minor_loop_closes_and_the_outer_branch_resumes():
 
 
 # -- the describing function -------------------------------------------------------------------
+@pytest.mark.slow
 @pytest.mark.parametrize("h", [0.02, 0.05, 0.15])
 def test_normalised_inphase_gain_is_one(h):
     """``uniform(U, h)`` has in-phase first-harmonic gain 1 for a triangle of amplitude U:
@@ -224,6 +226,7 @@ def _quad_first_harmonic(op, amplitude, waveform):
     return complex(a, b) / u1
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("waveform", ["triangle", "sine"])
 @pytest.mark.parametrize("name", list(OPERATORS))
 def test_first_harmonic_against_independent_routes(name, waveform):

@@ -39,6 +39,7 @@ def _operator(h=0.0274, amplitude=0.12 / 0.523):
 SIGNALS = ("e", "e_s", "u", "u_r", "y")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("f_hz", [1.0, 20.0, 300.0])
 def test_identity_operator_is_bit_identical(case7, f_hz):
     """No plays, unit weights: the generated variant with the slot gives the kernel's runs bit
@@ -63,6 +64,7 @@ def test_plant_input_is_the_operator_of_the_command(case7):
     assert np.max(np.abs(res.u_p - res.u)) > 1e-3 * np.ptp(res.u)  # the operator acts
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", [1, 7])
 def test_same_as_loop_driven_by_the_disturbance(case, case1, case7):
     """The closed loop with the operator equals the plain loop driven by the input disturbance

@@ -72,6 +72,7 @@ def _core_files():
     return sorted(p for p in LIB.rglob("*.py") if p.relative_to(LIB).parts[0] != "paper")
 
 
+@pytest.mark.slow
 def test_core_modules_do_not_import_the_paper_suite():
     files = _core_files()
     assert LIB / "margins.py" in files and LIB / "sim" / "run.py" in files
@@ -85,6 +86,7 @@ def test_core_modules_do_not_import_the_paper_suite():
     assert not bad, f"core modules import {PAPER}: {bad}"
 
 
+@pytest.mark.slow
 def test_importing_the_core_does_not_load_the_paper_suite():
     """In a fresh interpreter: every core module imported, resetlab.paper still not loaded."""
     core = sorted(_module_name(p)[0] for p in _core_files())

@@ -57,6 +57,7 @@ def test_bandwidth_is_a_3db_crossing(blocks):
     assert np.all(np.abs(20 * np.log10(np.abs(loop.complementary(below)))) < 3.0)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("k", [4, 7])
 def test_paper_formulas_equal_pseudo_sensitivity(blocks, k):
     """Eq. (10) and the pseudo-sensitivity route give the same S_er,n (resetlab.loop docstring)."""
@@ -71,6 +72,7 @@ def test_paper_formulas_equal_pseudo_sensitivity(blocks, k):
     assert_allclose(loop.complementary(w, 3), -loop.sensitivity(w, 3), rtol=1e-12)
 
 
+@pytest.mark.slow
 def test_no_reset_equals_base_linear(blocks):
     plant, damping, tracking = blocks
     cg = case_cglp(5)
@@ -151,6 +153,7 @@ def _previous_over_period(loop, w, orders, S, samples):
     return np.max(np.abs(over_period(S)), axis=1), n_r
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("k", range(1, 8))
 def test_pseudo_sensitivity_reconstruction_equals_previous(k):
     """The paper's cases on the calibrated plant, 20 Hz-2 kHz: the same resets per period and
@@ -164,6 +167,7 @@ def test_pseudo_sensitivity_reconstruction_equals_previous(k):
         assert np.any(n_r > 2)  # multiple resets are in the comparison
 
 
+@pytest.mark.slow
 def test_period_reconstruction_on_random_harmonics(rng):
     """Random harmonics against the previous route, and rows with exact zeros: without
     imaginary parts the trigger is 0 at theta = 0, exactly when every c_n > 0 (the previous
@@ -191,6 +195,7 @@ def test_period_reconstruction_on_random_harmonics(rng):
         assert np.all(n_r[40:45] == 0) and n_r.max() > 2
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("gamma", [0.0, 0.4, -0.3])
 def test_one_state_hosidf_equals_the_matrix_route(gamma):
     """The scalar formulas of a one-state element against the matrix route of the same element
@@ -205,6 +210,7 @@ def test_one_state_hosidf_equals_the_matrix_route(gamma):
             assert_allclose(rl.hosidf(one, w, n, cs), rl.hosidf(two, w, n, cs), rtol=1e-12)
 
 
+@pytest.mark.slow
 def test_remembered_blocks_follow_changes(blocks):
     """The loop remembers block responses by the blocks' contents: reassigning a block, or
     changing a python-control system in place, is seen; results are never shared arrays."""

@@ -187,6 +187,7 @@ def _pm_gain_closed_form(pm):
     (10.0, 6.0, "gm"),  # c_pm = 4.21 > c_gm = 3.0
     (30.0, 12.0, "gm"),  # c_gm = 1.5 < c_pm = 2.17
 ])
+@pytest.mark.slow
 def test_max_admissible_gain_sits_on_the_binding_bound(pm_deg, gm_db, binding):
     L0 = ct.tf([1.0], [1, 3, 2, 0])
     pm_min, gm_min = np.deg2rad(pm_deg), 10 ** (gm_db / 20)

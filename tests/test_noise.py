@@ -56,6 +56,7 @@ def welch_of():
     return get
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name, band", [(k, b) for k, v in RECORDS.items() for b in v[3]])
 def test_welch_band_power_matches_the_spectrum(welch_of, name, band):
     """The Welch band power (bins whose centre is in the band) equals the integral of the
@@ -108,6 +109,7 @@ def _bin_variance(spec, m, dt):
     NoiseSpectrum(0.3, dt=DT, flicker_corner_hz=1.0),  # the study's sensor noise, in nm
     SPEC,
 ], ids=["white", "white + 1/f at 1 Hz", "white + 1/f at 1 kHz"])
+@pytest.mark.slow
 def test_variance_is_the_integral_of_the_psd(spec):
     """The record's mean square (2^20 samples, the whole circular record) equals the PSD's
     integral from half the lowest bin to Nyquist within four of its exact standard
@@ -175,6 +177,7 @@ def test_f_min_holds_the_psd_below_it():
     assert not np.array_equal(y, noise_from_psd(SPEC, n, DT, seed=3))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("alpha", [0.5, 1.0, 1.0 + 1e-9, 1.5, 2.0])
 @pytest.mark.parametrize("band", [(0.1, 1.0), (1.0, 1e4), (1e-3, None)])
 def test_rms_against_numerical_integration(alpha, band):
@@ -250,6 +253,7 @@ def _nan_above_100(f):
     (lambda: SPEC.rms(0.0), ValueError, r"f_lo_hz must be > 0 where the flicker part"),
     (lambda: SPEC.sample(10, -3), ValueError, r"seed must be an integer >= 0"),
 ])
+@pytest.mark.slow
 def test_bad_arguments_are_named(call, exc, match):
     with pytest.raises(exc, match=match):
         call()

@@ -1,7 +1,6 @@
 """Notebook rules, parameter checks, and every notebook executed with quick=True."""
 
 import json
-import shutil
 from importlib import resources
 
 import nbformat
@@ -24,27 +23,11 @@ STEMS = [p.stem for p in NOTEBOOKS]
 NEEDS_INPUTS = ("scorecard",)
 
 
-@pytest.fixture(scope="module")
-def inputs(tmp_path_factory, notebook_prerequisites):
-    """``inputs(stem)``: a folder holding the quick outputs of the notebooks ``stem`` reads
-    (its Makefile prerequisites), each run once."""
-    made: dict[str, object] = {}
-
-    def get(stem):
-        if stem not in made:
-            out = tmp_path_factory.mktemp(f"{stem}-inputs")
-            for pre in notebook_prerequisites[stem]:
-                run_notebook(pre, {"quick": True}, out)
-            made[stem] = out
-        return made[stem]
-
-    return get
-
-
 def test_there_are_notebooks():
     assert {"cglp_hosidf", "shaping_filter"} <= set(STEMS)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=STEMS)
 def test_notebook_rules(path):
     raw = json.loads(path.read_text())
@@ -72,14 +55,14 @@ def test_unknown_parameter_is_refused():
 
 @pytest.mark.notebook
 @pytest.mark.parametrize("stem", STEMS)
-def test_notebook_runs_quick_and_reproduces(stem, tmp_path, request):
-    if stem in NEEDS_INPUTS:
-        shutil.copytree(request.getfixturevalue("inputs")(stem), tmp_path, dirs_exist_ok=True)
-    run_notebook(stem, {"quick": True}, tmp_path)
-    assert (tmp_path / "notebooks" / f"{stem}.ipynb").is_file()
-    assert list((tmp_path / "figures").glob(f"{stem}_*.png"))
+def test_notebook_runs_quick_and_reproduces(stem, quick_build):
+    """Every notebook runs to the end with quick=True (the session's shared quick run, its
+    prerequisites first, as make orders them), writes its figures, and its results match."""
+    out = quick_build(stem)
+    assert (out / "notebooks" / f"{stem}.ipynb").is_file()
+    assert list((out / "figures").glob(f"{stem}_*.png"))
     # the notebook's last cell already raised on a mismatch; check the written results too
-    assert ex.compare_stem(stem, tmp_path).ok
+    assert ex.compare_stem(stem, out).ok
 
 
 @pytest.mark.notebook
@@ -92,6 +75,7 @@ def test_custom_parameters_run(tmp_path):
     assert rows["phi_l"] == 12.0 and rows["omega_f"] > 220.0
 
 
+@pytest.mark.slow
 def test_runner_cli_refuses_unknown_parameter(capsys):
     from resetlab.paper.runner import main
 
@@ -106,15 +90,16 @@ def test_notebooks_that_need_inputs_declare_them(notebook_prerequisites):
 
 
 @pytest.mark.notebook
-def test_scorecard_scores_another_spec(tmp_path, inputs):
+def test_scorecard_scores_another_spec(tmp_path, quick_build):
     """A shipped paper spec as spec_path, the other notebooks' results read from inputs_dir:
     scored beside Cases 1-7 and checked against those notebooks; Case 8's targets are not
     compared (and not written), and nothing is written into inputs_dir."""
     spec = resources.files("resetlab.paper") / "data" / "specs" / "case3.json"  # shipped
-    before = sorted(p.name for p in (inputs("scorecard") / "results").iterdir())
+    inputs = quick_build("scorecard")
+    before = sorted(p.name for p in (inputs / "results").iterdir())
     run_notebook("scorecard", {"quick": True, "spec_path": str(spec),
-                               "inputs_dir": str(inputs("scorecard"))}, tmp_path)
-    assert sorted(p.name for p in (inputs("scorecard") / "results").iterdir()) == before
+                               "inputs_dir": str(inputs)}, tmp_path)
+    assert sorted(p.name for p in (inputs / "results").iterdir()) == before
     rows = ex.read_results(tmp_path / "results" / "scorecard.csv")
     assert {r.artefact for r in rows} == {"scorecard vs notebooks"}
     assert all(r.value == 0.0 for r in rows)
@@ -135,13 +120,13 @@ def test_scorecard_names_a_missing_spec(tmp_path):
 
 
 @pytest.mark.notebook
-def test_tracking_on_the_linear_stage(tmp_path):
+def test_tracking_on_the_linear_stage(tmp_path, quick_build):
     """stage_model="linear" selects the linear stage: its Table VII rows are what the default
-    run writes as the linear stage's (one route per mode, the same numbers), the comparison
-    is printed rather than enforced, and the calibration rows follow the selected model."""
-    lin, default = tmp_path / "linear", tmp_path / "default"
+    run (the session's quick run) writes as the linear stage's (one route per mode, the same
+    numbers), the comparison is printed rather than enforced, and the calibration rows follow
+    the selected model."""
+    lin, default = tmp_path / "linear", quick_build("tracking")
     run_notebook("tracking", {"quick": True, "stage_model": "linear"}, lin)
-    run_notebook("tracking", {"quick": True}, default)
     a = {r.key: r.value for r in ex.read_results(lin / "results" / "tracking.csv")}
     b = {r.key: r.value for r in ex.read_results(default / "results" / "tracking.csv")}
     cells = [k for k in a if k[0] == "Table VII"]

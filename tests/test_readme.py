@@ -19,6 +19,7 @@ def _block(section: str) -> str:
     return blocks[0]
 
 
+@pytest.mark.slow
 def test_your_own_stage_runs(stand_in_plant, tmp_path, monkeypatch, capsys):
     plant = stand_in_plant  # conftest.py: 710/1150/2582 Hz, 150 us, static gain 0.4
     w = hz_to_rad(np.geomspace(0.5, 5000.0, 800))

@@ -125,6 +125,7 @@ def test_b_sigma_t_is_the_shift_of_the_crossing(delta, phi0):
 
 
 # -- (c) a near-crossing --------------------------------------------------------------------------
+@pytest.mark.slow
 @pytest.mark.parametrize("a, psi", [(0.3, 0.2), (0.5, -0.3), (0.8, 0.1)])
 def test_c_sigma_d_of_a_near_crossing(a, psi):
     phi0 = 0.7
@@ -152,6 +153,7 @@ def test_c_sigma_d_of_a_near_crossing(a, psi):
 
 
 # -- (d) multiple crossings -----------------------------------------------------------------------
+@pytest.mark.slow
 @pytest.mark.parametrize("a, psi, phi0", [(2.0, 0.3, 0.25), (3.0, -0.4, 3.7), (1.6, 0.0, 1.1)])
 def test_d_multiple_crossings(a, psi, phi0):
     c = _third(a, psi, phi0)
@@ -202,6 +204,7 @@ def test_a_zero_first_harmonic_leaves_both_undefined():
 
 
 # -- the sampled definitions read literally -------------------------------------------------------
+@pytest.mark.slow
 def test_the_kernel_is_the_definition(rng):
     m = 300
     orders = np.array([1, 3, 5, 7])

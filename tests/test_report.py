@@ -1,8 +1,8 @@
 """The reproduction report (resetlab.paper.report), opened in a real browser.
 
-The report is built from the checkout's build/ when it holds the results of every notebook it
-shows (after ``make all``; or from the folder RESETLAB_REPORT_BUILD names), otherwise (or with
-RESETLAB_REPORT_QUICK=1) from a quick run of those notebooks into a temporary folder. Headless
+The report is built from the session's quick runs of the notebooks it shows (the shared quick
+build of ``tests/conftest.py``), or from the folder ``RESETLAB_REPORT_BUILD`` names (a full
+build: ``RESETLAB_REPORT_BUILD=build`` after ``make all``), into a folder of the test's. Headless
 Chromium (Debian's ``chromium`` and ``chromium-driver``, driven by selenium) then checks what a
 reader would see: every image loaded, one comparison cell per row of expected/, every table and
 figure of the paper present in the paper's order, the section beyond the paper (the scorecard),
@@ -83,26 +83,24 @@ def _png_size(data: bytes) -> tuple[int, int]:
 # -- fixtures -------------------------------------------------------------------------------------
 
 @pytest.fixture(scope="module")
-def build(tmp_path_factory) -> Path:
-    """The checkout's build/ (or ``$RESETLAB_REPORT_BUILD``) if it holds every shown
-    notebook's results, else a quick run of all (``RESETLAB_REPORT_QUICK=1`` forces the quick
-    run, as on a fresh clone)."""
-    here = Path(os.environ.get("RESETLAB_REPORT_BUILD") or ROOT / "build")
-    if _complete(here) and not os.environ.get("RESETLAB_REPORT_QUICK"):
+def build(request) -> Path:
+    """``$RESETLAB_REPORT_BUILD`` if set (it must hold every shown notebook's results), else
+    the session's quick runs of the shown notebooks."""
+    named = os.environ.get("RESETLAB_REPORT_BUILD")
+    if named:
+        here = Path(named).resolve()
+        assert _complete(here), f"RESETLAB_REPORT_BUILD={named!r} lacks a shown notebook's results"
         return here
-    from resetlab.paper.runner import run_notebook
-
-    out = tmp_path_factory.mktemp("quick-build")
-    for stem in STEMS + BEYOND:
-        run_notebook(stem, {"quick": True}, out)
-    return out
+    return request.getfixturevalue("quick_build")(*STEMS, *BEYOND)
 
 
 @pytest.fixture(scope="module")
-def report(build) -> Path:
-    """The report built from ``build`` into ``<build>/report`` (through the CLI's function)."""
-    assert rp.main(["--build", str(build)]) == 0
-    return build / "report"
+def report(build, tmp_path_factory) -> Path:
+    """The report built from ``build`` into a folder of this module's (through the CLI's
+    function), so that the shared build is only read."""
+    out = tmp_path_factory.mktemp("report")
+    assert rp.main(["--build", str(build), "--out", str(out)]) == 0
+    return out
 
 
 @pytest.fixture(scope="module")
@@ -204,7 +202,7 @@ return Array.from(document.querySelectorAll('[data-artefact]')).map(e => ({
 # -- the report in the browser --------------------------------------------------------------------
 
 @pytest.mark.notebook
-def test_report_reads_right_in_the_browser(report, browser):
+def test_report_reads_right_in_the_browser(report, browser, build):
     _screen(browser)
     assert page_problems(browser, report) == []
     # one comparison cell per row of expected/, each row once: the paper's in its sections,
@@ -231,7 +229,7 @@ def test_report_reads_right_in_the_browser(report, browser):
         else:
             assert a["cells"] >= 1, a
     # the header gives the comparison's counts by kind
-    total = sum((compare_stem(s, report.parent).summary() for s in STEMS), Summary())
+    total = sum((compare_stem(s, build).summary() for s in STEMS), Summary())
     shown = browser.execute_script(
         "return document.querySelector('[data-summary]').dataset.summary")
     assert shown == total.line()
@@ -266,7 +264,7 @@ def _cards(build: Path) -> dict[str, dict[str, tuple[float, str]]]:
 
 
 @pytest.mark.notebook
-def test_the_scorecard_section_reads_right(report, browser):
+def test_the_scorecard_section_reads_right(report, browser, build):
     """Beyond the paper, after its sections: the cards of Cases 1-7 and the controller in
     tables with the units in the column names, the figure loaded, the scorecard notebook's
     targets with their verdicts, and its rendered notebook linked."""
@@ -279,7 +277,7 @@ def test_the_scorecard_section_reads_right(report, browser):
     heading = browser.execute_script(
         "return document.querySelector('#beyond-the-paper h2').textContent")
     assert "Beyond the paper" in heading and "controller benchmark" in heading
-    cards = _cards(report.parent)
+    cards = _cards(build)
     names = list(cards)
     assert names[:7] == [f"Case {k}" for k in range(1, 8)] and len(names) == 8
     tables = browser.execute_script("""
@@ -311,7 +309,7 @@ return Array.from(document.querySelectorAll('#beyond-the-paper [data-comparison]
     keys = _expected_keys(("scorecard",))
     assert {k for k, _, _ in targets} == keys
     expected = {f"scorecard|{r.expected.artefact}|{r.expected.case}|{r.expected.quantity}":
-                r.verdict for r in compare_stem("scorecard", report.parent).rows}
+                r.verdict for r in compare_stem("scorecard", build).rows}
     assert {k: v for k, v, _ in targets} == expected
     assert all(kind for _, v, kind in targets if v == "pass")
     header = browser.execute_script(
@@ -414,8 +412,17 @@ def _copy_build(build: Path, dst: Path) -> Path:
 
 
 def _cli(build: Path) -> subprocess.CompletedProcess:
+    """``python -m resetlab.paper.report --build BUILD`` as a process of its own."""
     return subprocess.run([sys.executable, "-m", "resetlab.paper.report", "--build", str(build)],
                           cwd=ROOT, capture_output=True, text=True, timeout=300)
+
+
+def _main(build: Path, capsys) -> subprocess.CompletedProcess:
+    """The command line's function in this process (what ``_cli`` runs, without starting
+    Python again): its exit code and standard error."""
+    capsys.readouterr()
+    code = rp.main(["--build", str(build)])
+    return subprocess.CompletedProcess([], code, "", capsys.readouterr().err)
 
 
 @pytest.mark.notebook
@@ -428,10 +435,10 @@ def _cli(build: Path) -> subprocess.CompletedProcess:
     ("figures/scorecard_cards.png", "scorecard"), ("notebooks/scorecard.ipynb", "scorecard"),
     ("notebooks/design.ipynb", "design"),
 ])
-def test_a_missing_input_makes_the_cli_fail(build, tmp_path, missing, stem):
+def test_a_missing_input_makes_the_cli_fail(build, tmp_path, missing, stem, capsys):
     copy = _copy_build(build, tmp_path / "build")
     (copy / missing).unlink()
-    run = _cli(copy)
+    run = _main(copy, capsys)
     assert run.returncode == 1
     assert "error: cannot build the report" in run.stderr
     assert f"{stem}: " in run.stderr and missing.split("/")[1] in run.stderr
@@ -440,17 +447,18 @@ def test_a_missing_input_makes_the_cli_fail(build, tmp_path, missing, stem):
 
 
 @pytest.mark.notebook
-def test_a_malformed_scorecard_csv_is_named(build, tmp_path):
+def test_a_malformed_scorecard_csv_is_named(build, tmp_path, capsys):
     copy = _copy_build(build, tmp_path / "build")
     path = copy / "results" / "scorecard_cards.csv"
     path.write_text(path.read_text().replace(",omega_b,", ",omega_b,x", 1))
-    run = _cli(copy)
+    run = _main(copy, capsys)
     assert run.returncode == 1
     assert "scorecard: " in run.stderr and "scorecard_cards.csv:2: value is not a number" \
         in run.stderr
     assert not (copy / "report").exists()
 
 
+@pytest.mark.slow
 def test_the_cli_names_every_stem_without_results(tmp_path):
     run = _cli(tmp_path)
     assert run.returncode == 1

@@ -228,6 +228,7 @@ def test_measured_block_is_warned_about_and_not_checked(rational_plant):
         loop.base_linear_closed_loop()
 
 
+@pytest.mark.slow
 def test_one_loop_evaluated_from_many_threads(parts):
     """The block-response memory is shared safely: the same answers from 8 threads at once."""
     from concurrent.futures import ThreadPoolExecutor

@@ -30,6 +30,7 @@ def _inputs(n: int = 40_000):
 
 
 # -- equivalences ------------------------------------------------------------------------------
+@pytest.mark.slow
 def test_resetloop_simulates_as_its_dualloop(case7):
     """(a) The same blocks as a ResetLoop and as a DualLoop: the same discrete loop, bit for bit."""
     G, R, C, Cd, Cs = case7.plant, case7.reset, case7.tracking, case7.damping, case7.shaping
@@ -67,6 +68,7 @@ def test_feedthrough_moved_into_c_par(case7):
     assert_allclose(b.u_r + R.D_R * b.e, a.u_r, rtol=0, atol=1e-12 * np.max(np.abs(a.u_r)))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("k", [3.7, -0.6])
 def test_static_pre_filter_is_homogeneity(case7, k):
     """(c) ``C_pre = k``, ``C_pos = C/k``: a reset element is homogeneous, ``R(k e) = k R(e)``
@@ -99,6 +101,7 @@ def _discrete_plant_pc(p) -> ct.StateSpace:
     return ct.ss(g_b * delay(p.delay_samples) + g_a * delay(p.delay_samples + 1))
 
 
+@pytest.mark.slow
 def test_general_base_linear_loop_equals_python_control(case7):
     """With ``A_rho = I`` the element never changes state: the sampled loop with a dynamic
     ``C_pre``, ``C_par`` and ``C_pos`` is linear, and equals python-control's interconnection
@@ -189,6 +192,7 @@ def _db_deg(q):
     return np.abs(mag_to_db(np.abs(q))), np.abs(rad_to_deg(np.angle(q)))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("shaped", [False, True])
 def test_toolbox_loop_discretised(shaped):
     """The discrete ``L_bl = C_pre (R_bl + C_par) C_pos G_d`` against the continuous one, and
@@ -209,6 +213,7 @@ def test_toolbox_loop_discretised(shaped):
         assert np.min(np.abs(s_d - p)) < 1e-3 * abs(p)
 
 
+@pytest.mark.slow
 def test_toolbox_example_first_harmonic():
     """(d) Simulated first harmonic of ``e`` against ``S_er,1`` where the pseudo-sensitivity
     predicts two resets per period (here: from 1 Hz to 1 kHz, also with 41 harmonics)."""
@@ -231,6 +236,7 @@ def test_toolbox_example_first_harmonic():
     assert np.max(db) < 0.25 and np.max(deg) < 3.0
 
 
+@pytest.mark.slow
 def test_toolbox_nonlinearity_shaping():
     """(e) The toolbox's "aggressive" design (``w_i2`` 30 Hz, ``w_l`` 50 Hz) with its
     nonlinearity-shaping pair ``C_pre = F``, ``F^-1`` in ``C_pos`` against the same design
@@ -276,6 +282,7 @@ def test_toolbox_nonlinearity_shaping():
     assert np.max(db) < 0.05 and np.max(deg) < 1.0
 
 
+@pytest.mark.slow
 def test_toolbox_multiple_resets_against_prediction():
     """(e) Where the pseudo-sensitivity predicts more than two resets (12-31 Hz: six), the
     simulation has six. Measured, not asserted: at 5-10 Hz the simulation has six where the

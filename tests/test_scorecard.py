@@ -64,7 +64,7 @@ def loops(plant):
 
 
 @pytest.fixture(scope="module")
-def quick(loops):
+def cards_quick(loops):
     """Quick cards of Cases 1 and 7 (3 x 3 x 3 robustness grid), with their maps and times."""
     out = {}
     for k in (1, 7):
@@ -75,7 +75,7 @@ def quick(loops):
 
 
 @pytest.fixture(scope="module")
-def full(loops):
+def cards_full(loops):
     """Full cards (the notebooks' full grids) of Cases 1, 5 and 7, without robustness."""
     return {k: score(loops[k], robustness=False) for k in (1, 5, 7)}
 
@@ -89,8 +89,8 @@ def _build(stem: str) -> dict:
 
 # -- against the notebooks' computations, made here (quick cards) ---------------------------
 @pytest.mark.parametrize("k", [1, 7])
-def test_margins_and_bandwidth_as_open_loop_and_closed_loop(quick, loops, k):
-    card = quick[k][0]
+def test_margins_and_bandwidth_as_open_loop_and_closed_loop(cards_quick, loops, k):
+    card = cards_quick[k][0]
     m = loops[k].margins(hz_to_rad(np.geomspace(10.0, 5000.0, 1500)))  # open_loop's grid
     w_c = loops[k].bandwidth(hz_to_rad(np.geomspace(1.0, 5000.0, 2000)))  # closed_loop's
     assert_allclose([card.omega_b_hz, card.pm_deg, card.gm_db, card.omega_c_hz],
@@ -99,8 +99,8 @@ def test_margins_and_bandwidth_as_open_loop_and_closed_loop(quick, loops, k):
 
 
 @pytest.mark.parametrize("k", [1, 7])
-def test_sensitivity_as_the_sensitivity_notebook(quick, loops, k):
-    card = quick[k][0]
+def test_sensitivity_as_the_sensitivity_notebook(cards_quick, loops, k):
+    card = cards_quick[k][0]
     f_hz = np.geomspace(1.0, 2000.0, 250)  # the notebook's quick grid
     ps = {c: loops[c].pseudo_sensitivity(hz_to_rad(f_hz), 9) for c in {1, k}}
     band = (f_hz >= 80.0) & (f_hz <= 160.0)
@@ -127,8 +127,8 @@ def test_sensitivity_as_the_sensitivity_notebook(quick, loops, k):
 
 
 @pytest.mark.parametrize("k", [1, 7])
-def test_resets_as_the_multiple_reset_notebook(quick, loops, k):
-    card = quick[k][0]
+def test_resets_as_the_multiple_reset_notebook(cards_quick, loops, k):
+    card = cards_quick[k][0]
     (m,) = experiment.measure_responses([rl.discretise(loops[k], SAMPLE_TIME)],
                                         hz_to_rad(np.geomspace(20.0, 300.0, 12)),
                                         amplitude=1.0, settle=0.15)
@@ -143,10 +143,10 @@ def test_resets_as_the_multiple_reset_notebook(quick, loops, k):
         assert card.resets_share_agreeing == np.mean(np.isclose(m.resets_per_period, pred))
 
 
-def test_table_vii_cell_by_another_route(quick, loops):
+def test_table_vii_cell_by_another_route(cards_quick, loops):
     """Case 7 at 100 Hz with tracking_rms (tracking_run and the RMS in one call) on the
     stage's parameters and operator."""
-    card = quick[7][0]
+    card = cards_quick[7][0]
     st = tracking_stage()
     w = hz_to_rad(100.0)
     rms = rl.tracking_rms(rl.discretise(loops[7], SAMPLE_TIME), w, st.amplitude,
@@ -156,10 +156,10 @@ def test_table_vii_cell_by_another_route(quick, loops):
     assert_allclose(card.rms_um[TABLE_VII_HZ.index(100.0)], rms, **EXACT)
 
 
-def test_calibration_meets_the_paper_cells_of_case1(quick):
+def test_calibration_meets_the_paper_cells_of_case1(cards_quick):
     table = {e.quantity: e.value for e in load_expected("tracking")
              if e.artefact == "Table VII" and e.case == 1}
-    card = quick[1][0]
+    card = cards_quick[1][0]
     # the calibration's rtol (1e-6) on its three cells
     for f in (100.0, 20.0, 1.0):
         assert_allclose(card.rms_um[TABLE_VII_HZ.index(f)], table[f"rms_error_at_{f:g}hz"],
@@ -169,8 +169,8 @@ def test_calibration_meets_the_paper_cells_of_case1(quick):
 
 # -- against a full build (full cards) -----------------------------------------------------------
 @pytest.mark.parametrize("k", [1, 7])
-def test_full_card_equals_the_build(full, k):
-    card = full[k]
+def test_full_card_equals_the_build(cards_full, k):
+    card = cards_full[k]
     ol, cl, tr = _build("open_loop"), _build("closed_loop"), _build("tracking")
     got = [card.omega_b_hz, card.pm_deg, card.gm_db, card.omega_c_hz, *card.rms_um]
     want = [ol["Table VI", k, q].value for q in ("omega_b", "pm", "gm")]
@@ -184,23 +184,23 @@ def test_full_card_equals_the_build(full, k):
 
 
 @pytest.mark.parametrize("k", [1, 7])
-def test_full_card_sensitivity_equals_the_build_notes(full, k):
+def test_full_card_sensitivity_equals_the_build_notes(cards_full, k):
     """The sensitivity notebook prints its peaks and band excesses in claim notes (0.01 dB)."""
     s = _build("sensitivity")
     peaks = s["claim", 0, "sensitivity_peak_below_6db_table_v"].note
-    assert_allclose(full[k].peak_pseudo_db,
+    assert_allclose(cards_full[k].peak_pseudo_db,
                     float(re.search(rf"case {k}: ([\d.]+) dB", peaks).group(1)), atol=0.005)
     if k == 7:
         note = s["claim", 0, "shaping_brings_sensitivity_back_table_v"].note
         excess = float(re.search(r"case 7: max ([+-][\d.]+) dB over case 1", note).group(1))
-        assert_allclose(full[7].band_excess_db, excess, atol=0.005)
+        assert_allclose(cards_full[7].band_excess_db, excess, atol=0.005)
 
 
 @pytest.mark.parametrize("k", [5, 7])
-def test_full_card_resets_equal_the_build(full, k):
+def test_full_card_resets_equal_the_build(cards_full, k):
     """Case 5 has multiple resets (simulated 20-137 Hz, predicted 46-79 Hz): the bands."""
     mr = _build("multiple_reset")
-    card = full[k]
+    card = cards_full[k]
     sim = mr["resets_scan", k, "max_simulated_resets_per_period"]
     pred = mr["resets_scan", k, "max_predicted_resets_per_period"]
     assert card.simulated_resets_max == sim.value
@@ -211,8 +211,8 @@ def test_full_card_resets_equal_the_build(full, k):
     assert rows["max_predicted_resets_per_period"].note.endswith(pred.note)
 
 
-def test_quick_and_full_differ_only_where_the_notebooks_quick_does(quick, full):
-    q, f = quick[7][0], full[7]
+def test_quick_and_full_differ_only_where_the_notebooks_quick_does(cards_quick, cards_full):
+    q, f = cards_quick[7][0], cards_full[7]
     same = ("omega_b_hz", "pm_deg", "gm_db", "omega_c_hz", "rms_um")
     assert all(getattr(q, n) == getattr(f, n) for n in same)
     # the 250-point sensitivity grid misses the peak by a few hundredths of a dB
@@ -235,8 +235,8 @@ def test_grid_holds_the_nominal_plant_and_spans_the_variations(plant):
 
 
 @pytest.mark.parametrize("k", [1, 7])
-def test_nominal_variant_equals_the_card(quick, k):
-    card, _, _ = quick[k]
+def test_nominal_variant_equals_the_card(cards_quick, k):
+    card, _, _ = cards_quick[k]
     r = card.robustness
     assert r.n_plants == 27 and r.n_unstable == 0
     v = r.variants[r.scales.index((1.0, 1.0, 1.0))]
@@ -246,11 +246,12 @@ def test_nominal_variant_equals_the_card(quick, k):
     assert r.worst("pm_deg")[0] <= card.pm_deg and r.worst("gm_db")[0] <= card.gm_db
 
 
-def test_map_is_used_once_for_the_variants(quick):
-    for card, counter, _ in quick.values():
+def test_map_is_used_once_for_the_variants(cards_quick):
+    for card, counter, _ in cards_quick.values():
         assert (counter.calls, counter.items) == (1, card.robustness.n_plants)
 
 
+@pytest.mark.slow
 def test_map_results_are_checked(loops):
     with pytest.raises(ValueError, match="map returned 1 results for 2 plants"):
         score(loops[7], quick=True, robustness=[loops[7].plant] * 2,
@@ -267,6 +268,7 @@ def test_controller_is_kept_fixed_around_a_varied_plant(loops, plant):
     assert paper_case(7, varied).damping.num[0][0][0] != loop.damping.num[0][0][0]
 
 
+@pytest.mark.slow
 def test_unstable_variants_are_counted_and_left_out(loops, plant):
     # with the NRC gain fixed, a 1.5 times larger plant gain destabilises the inner loop
     unstable = plant.with_parameters(gain=1.5 * plant.gain)
@@ -280,20 +282,20 @@ def test_unstable_variants_are_counted_and_left_out(loops, plant):
     assert "1 unstable" in rows["robust_worst_pm"].note
 
 
-def test_plant_argument_scores_the_controller_on_another_plant(quick, loops, plant):
+def test_plant_argument_scores_the_controller_on_another_plant(cards_quick, loops, plant):
     varied = plant.with_parameters(delay=0.8 * plant.delay)
     card = score(loops[7], plant=varied, quick=True, robustness=False)
-    r = quick[7][0].robustness
+    r = cards_quick[7][0].robustness
     v = r.variants[r.scales.index((1.0, 0.8, 1.0))]
     assert_allclose([card.omega_b_hz, card.pm_deg], [v.omega_b_hz, v.pm_deg], **EXACT)
 
 
-def test_a_general_reset_loop_scores_as_its_dual_loop(quick, loops):
+def test_a_general_reset_loop_scores_as_its_dual_loop(cards_quick, loops):
     d = loops[7]
     general = rl.ResetLoop(d.plant, d.reset, c_pos=d.tracking, shaping=d.shaping,
                            damping=d.damping)
     card = score(general, quick=True, robustness=1)
-    ref = quick[7][0]
+    ref = cards_quick[7][0]
     assert_allclose([card.omega_b_hz, card.pm_deg, card.gm_db, card.peak_pseudo_db],
                     [ref.omega_b_hz, ref.pm_deg, ref.gm_db, ref.peak_pseudo_db], **EXACT)
     assert card.robustness.n_plants == 1
@@ -301,8 +303,8 @@ def test_a_general_reset_loop_scores_as_its_dual_loop(quick, loops):
 
 
 # -- output ----------------------------------------------------------------------------------------
-def test_rows_are_tidy(quick):
-    rows = quick[7][0].rows()
+def test_rows_are_tidy(cards_quick):
+    rows = cards_quick[7][0].rows()
     names = [r.quantity for r in rows]
     assert len(names) == len(set(names))
     assert all(isinstance(r.value, float) and r.unit in {"Hz", "deg", "dB", "1", "um"}
@@ -311,17 +313,18 @@ def test_rows_are_tidy(quick):
         f"rms_error_at_{f:g}hz" for f in TABLE_VII_HZ]
 
 
-def test_table_sets_cards_side_by_side(quick, full):
-    cards = {"case 1": quick[1][0], "case 7": quick[7][0], "no robustness": full[7]}
+def test_table_sets_cards_side_by_side(cards_quick, cards_full):
+    cards = {"case 1": cards_quick[1][0], "case 7": cards_quick[7][0],
+             "no robustness": cards_full[7]}
     lines = scorecard_table(cards).splitlines()
     assert lines[0].split() == ["quantity", "unit", "case", "1", "case", "7", "no", "robustness"]
-    assert len(lines) == 1 + len(quick[7][0].rows())
+    assert len(lines) == 1 + len(cards_quick[7][0].rows())
     worst = next(x for x in lines if x.startswith("robust_worst_pm "))
     assert worst.split()[-1] == "-"  # the card without robustness
 
 
-def test_csv_round_trip(tmp_path, quick):
-    cards = {"case 1": quick[1][0], "case 7": quick[7][0]}
+def test_csv_round_trip(tmp_path, cards_quick):
+    cards = {"case 1": cards_quick[1][0], "case 7": cards_quick[7][0]}
     path = write_scorecards_csv(cards, tmp_path / "sub" / "cards.csv")
     with path.open(newline="") as fh:
         got = list(csv.DictReader(fh))
@@ -336,14 +339,14 @@ def test_csv_round_trip(tmp_path, quick):
     assert not list(tmp_path.glob("sub/.*.tmp"))
 
 
-def test_figure(quick):
-    fig = figures.scorecard_figure({"case 1": quick[1][0], "case 7": quick[7][0],
-                                    "mine": quick[7][0]})
+def test_figure(cards_quick):
+    fig = figures.scorecard_figure({"case 1": cards_quick[1][0], "case 7": cards_quick[7][0],
+                                    "mine": cards_quick[7][0]})
     try:
         assert isinstance(fig, Figure) and len(fig.axes) == 9
         first = fig.axes[0].lines[0]  # omega_b of case 1
         assert_allclose(first.get_color(), (0.0, 0.4470, 0.7410))  # the paper's Case 1 blue
-        assert_allclose(first.get_ydata(), [quick[1][0].omega_b_hz])
+        assert_allclose(first.get_ydata(), [cards_quick[1][0].omega_b_hz])
         assert fig.axes[1].lines[-1].get_ydata()[0] == 60.0  # the PM bound
         # the paper's cases as circles (Case 7, shaped, hollow), any other card a diamond
         markers = [(x.get_marker(), x.get_markerfacecolor()) for x in fig.axes[0].lines[:3]]
@@ -357,6 +360,7 @@ def test_figure(quick):
         plt.close(fig)
 
 
+@pytest.mark.slow
 def test_docstring_examples_run():
     result = doctest.testmod(scorecard, optionflags=doctest.ELLIPSIS)
     assert result.attempted > 0 and result.failed == 0
@@ -408,11 +412,12 @@ def test_bad_cards_are_named(cards, error, match):
             f(cards)
 
 
-def test_bad_path_is_named(quick):
+def test_bad_path_is_named(cards_quick):
     with pytest.raises(TypeError, match="path must be"):
-        write_scorecards_csv({"x": quick[7][0]}, 3)
+        write_scorecards_csv({"x": cards_quick[7][0]}, 3)
 
 
+@pytest.mark.slow
 def test_command_line_scores_a_file_beside_the_cases(tmp_path, capsys):
     spec = tmp_path / "mine.json"
     spec.write_text((find_root() / "lib/resetlab/paper/data/specs/case7.json").read_text()
@@ -477,10 +482,10 @@ def _results_like(out, cards, *, quick=True, shift=None):
 
 
 @pytest.fixture(scope="module")
-def seven(quick):
+def seven(cards_quick):
     """Cards named as score_beside_cases names them: Case 7's quick card for every case (the
     agreement rows only compare each card with what the notebooks wrote for it)."""
-    return {f"Case {k}": quick[7][0] for k in range(1, 8)}
+    return {f"Case {k}": cards_quick[7][0] for k in range(1, 8)}
 
 
 def test_agreement_rows_are_zero_where_the_notebooks_agree(tmp_path, seven):
@@ -548,10 +553,11 @@ def _design_results(out, card, **moved):
     return out
 
 
-def test_default_spec_rows_compare_with_the_design_and_check_its_constraints(tmp_path, quick):
+def test_default_spec_rows_compare_with_the_design_and_check_its_constraints(tmp_path,
+                                                                          cards_quick):
     from dataclasses import replace
 
-    card = quick[7][0]  # Case 7 meets every constraint of the design
+    card = cards_quick[7][0]  # Case 7 meets every constraint of the design
     rows = scorecard.default_spec_rows(card, _design_results(tmp_path, card, omega_b=0.25))
     got = {r.quantity: r.value for r in rows}
     assert {r.artefact for r in rows} == {scorecard.DEFAULT_SPEC_ARTEFACT}
@@ -598,10 +604,11 @@ def test_resolve_spec(tmp_path, monkeypatch):
         scorecard.resolve_spec(None, out)
 
 
-def test_the_targets_of_expected_are_the_rows_the_functions_write(tmp_path, seven, quick):
+def test_the_targets_of_expected_are_the_rows_the_functions_write(tmp_path, seven, cards_quick):
     """expected/scorecard.csv holds exactly the keys (and units) the two functions write."""
-    out = _design_results(_results_like(tmp_path, seven), quick[7][0])
-    rows = scorecard.agreement_rows(seven, out) + scorecard.default_spec_rows(quick[7][0], out)
+    out = _design_results(_results_like(tmp_path, seven), cards_quick[7][0])
+    rows = (scorecard.agreement_rows(seven, out)
+            + scorecard.default_spec_rows(cards_quick[7][0], out))
     expected = load_expected("scorecard")
     assert {e.key: e.unit for e in expected} == {r.key: r.unit for r in rows}
     default = {e.key for e in expected if e.artefact == scorecard.DEFAULT_SPEC_ARTEFACT}

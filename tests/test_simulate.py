@@ -71,6 +71,7 @@ def _pc_inputs(n_steps, noise_std, seed):
     return t, r, n, d
 
 
+@pytest.mark.slow
 def test_linear_loop_equals_python_control(cases):
     loop, dl = cases[1]
     t, r, n, d = _pc_inputs(4000, 1e-3, 7)
@@ -83,6 +84,7 @@ def test_linear_loop_equals_python_control(cases):
         assert_allclose(got, want, rtol=1e-9, atol=1e-9 * np.max(np.abs(want)))
 
 
+@pytest.mark.slow
 def test_base_linear_reset_loop_equals_python_control(cases, plant):
     # A_rho = I: the element never changes state, so the loop is its base-linear loop
     # (reset flow and shaping filter Tustin-discretised) and never records a reset.
@@ -309,6 +311,7 @@ def test_references():
 
 
 # -- 5. the calibrated paper plant ------------------------------------------------------------
+@pytest.mark.slow
 def test_paper_cases_converge_with_calibrated_plant():
     plant = load_stage()  # package data: always there (a missing file is a failure, not a skip)
     loops = [paper_case(k, plant=plant) for k in range(1, 8)]
@@ -353,6 +356,7 @@ def _assert_same_run(res, ref):
     assert_array_equal(res.reset_indices, ref["reset_indices"])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("which", ["case 7", "case 1", "reset element"])
 def test_kernel_equals_the_previous_kernel(which):
     """Case 7 and Case 1 (no reset) on the calibrated plant, with noise and a disturbance,
@@ -397,6 +401,7 @@ def test_divergence_step_is_exact(cases, plant, gain):
     assert (info.value.run, info.value.step) == (1, step)
 
 
+@pytest.mark.slow
 def test_threads_and_ragged_runs_equal_single_runs(cases):
     """Many runs (spread over threads) and runs of different lengths in one kernel call give
     exactly the runs simulated one by one."""
@@ -441,8 +446,9 @@ def test_a_continuous_loop_is_discretised_once(cases, plant, monkeypatch):
     from resetlab.sim import discrete
 
     calls = []
-    real = discrete.discretise
-    monkeypatch.setattr(discrete, "discretise", lambda lp, dt: calls.append(1) or real(lp, dt))
+    real = discrete._discretise  # what the cache calls on a miss
+    monkeypatch.setattr(discrete, "_discretise",
+                        lambda lp, dt, shared: calls.append(1) or real(lp, dt, shared))
     loop7 = cases[7][0]
     loop = rl.DualLoop(plant, loop7.damping, 0.97 * loop7.tracking, loop7.reset, loop7.shaping)
     r = rl.sine_reference(hz_to_rad(80.0), 1.0, 0.05, DT)[1]
@@ -453,12 +459,37 @@ def test_a_continuous_loop_is_discretised_once(cases, plant, monkeypatch):
     loop.tracking = 0.9 * loop7.tracking  # reassigned: a new discretisation
     c = rl.simulate(loop, r, DT)
     assert len(calls) == 2 and not np.array_equal(c.y, a.y)
-    assert_array_equal(c.y, rl.simulate(real(loop, DT), r).y)
+    assert_array_equal(c.y, rl.simulate(real(loop, DT, False), r).y)  # its own, uncounted
     loop.tracking.num_array[0, 0][0] *= 1.1  # changed in place: a new discretisation too
     rl.simulate(loop, r, DT)
     assert len(calls) == 3
 
 
+def test_loops_around_one_plant_discretise_it_once(cases, plant, monkeypatch):
+    """The run functions remember each block's discrete form by its contents: two loops
+    around one plant and damping loop (a design search's many candidates) hold the plant's
+    ZOH once, and run to the numbers of a discretisation of their own, bit for bit."""
+    from resetlab.sim import discrete
+
+    calls = []
+    real = discrete._discrete_plant
+    monkeypatch.setattr(discrete, "_discrete_plant",
+                        lambda p, dt: calls.append(1) or real(p, dt))
+    monkeypatch.setattr(discrete, "_BLOCK_MEMORY", type(discrete._BLOCK_MEMORY)())
+    loop7 = cases[7][0]
+    loops = [rl.DualLoop(plant, loop7.damping, k * loop7.tracking, loop7.reset, loop7.shaping)
+             for k in (0.91, 0.93)]
+    r = rl.sine_reference(hz_to_rad(80.0), 1.0, 0.05, DT)[1]
+    shared = [rl.simulate(lp, r, DT) for lp in loops]
+    assert len(calls) == 1  # both loops: one ZOH of the plant
+    for lp, res in zip(loops, shared, strict=True):
+        own = rl.simulate(rl.discretise(lp, DT), r)  # the public route: all its own
+        assert_array_equal(res.y, own.y)
+        assert_array_equal(res.reset_indices, own.reset_indices)
+    assert len(calls) == 3
+
+
+@pytest.mark.slow
 def test_cache_knows_delayed_plants_and_general_loops(monkeypatch):
     """A DualLoop around a DelayedPlant, and a ResetLoop with C_pre and C_par, are found in the
     cache (keyed by the loop's class and every block); a changed C_pre, C_par or delay, or
@@ -466,8 +497,9 @@ def test_cache_knows_delayed_plants_and_general_loops(monkeypatch):
     from resetlab.sim import discrete
 
     calls = []
-    real = discrete.discretise
-    monkeypatch.setattr(discrete, "discretise", lambda lp, dt: calls.append(1) or real(lp, dt))
+    real = discrete._discretise  # what the cache calls on a miss
+    monkeypatch.setattr(discrete, "_discretise",
+                        lambda lp, dt, shared: calls.append(1) or real(lp, dt, shared))
     cg = rl.design_cglp(np.deg2rad(20.0), 200.0, 100.0, gamma=0.0)
     G = rl.DelayedPlant(ct.tf([1e6], [1, 200, 1e6]), 2e-4)
     pi = cg.linear_part * rl.pi_controller(0.3, 600.0)
@@ -493,6 +525,7 @@ def test_cache_knows_delayed_plants_and_general_loops(monkeypatch):
     assert len(calls) == 5
 
 
+@pytest.mark.slow
 def test_trigger_at_rounding_level_resets_as_before():
     """A noiseless 1 Hz triangle on Case 7: the error and trigger hover at 1e-17 for long
     stretches, so the reset instants are decided by rounding; the generated kernel keeps the
@@ -551,6 +584,7 @@ def _free_mass_loop(plant) -> rl.DualLoop:
     return rl.DualLoop(plant, None, cg.linear_part * pid, reset=cg.reset_element)
 
 
+@pytest.mark.slow
 def test_free_mass_with_delay_matches_hosidf():
     mass, tau = ct.tf([1.0], [2.0, 0.0, 0.0]), 5e-4
     loop = _free_mass_loop(rl.DelayedPlant(mass, tau))

@@ -33,6 +33,7 @@ def _coefficients(sys):
 
 
 # -- the paper's seven cases ------------------------------------------------------------------
+@pytest.mark.slow
 @pytest.mark.parametrize("k", CASES)
 def test_paper_spec_loop_is_paper_case_bit_for_bit(k):
     # the spec builds every block with the same calls in the same order as cases.py,
@@ -47,6 +48,7 @@ def test_paper_spec_loop_is_paper_case_bit_for_bit(k):
             assert _coefficients(a) == _coefficients(b)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("k", (1, 7))
 def test_paper_spec_loop_on_another_plant_is_paper_case_there(k, stand_in_plant):
     ours, theirs = sp.paper_spec(k).loop(stand_in_plant), paper_case(k, plant=stand_in_plant)
@@ -100,6 +102,7 @@ def test_paper_spec_values_are_the_tables():
 
 
 # -- the general forms reproduce the paper's blocks -------------------------------------------
+@pytest.mark.slow
 def test_case_7_with_general_blocks_is_case_7():
     # the CgLp as a general element with k_c C_l as its linear part, the shaping filter
     # and the NRC as plain transfer functions: the same loop
@@ -131,6 +134,7 @@ def test_cglp_by_phase_lead_has_that_lead():
     assert spec.loop().reset.D_R == cg.D_R
 
 
+@pytest.mark.slow
 def test_custom_gamma_reaches_the_loop():
     d = sp.case_spec_dict(7)
     d["name"], d["reset"]["gamma"] = "Case 7, gamma_r = 0.5", 0.5

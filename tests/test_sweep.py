@@ -51,6 +51,11 @@ def noisy_run(item):
     return float(np.sqrt(np.mean(res.e ** 2)))
 
 
+def simulated_where(plant):
+    """``simulated(plant)``, and the threads the worker's simulation kernel may use."""
+    return simulated(plant), os.environ.get("NUMBA_NUM_THREADS")
+
+
 def fails_on_7(x):
     if x == 7:
         raise ValueError(f"no good: {x}")
@@ -65,7 +70,7 @@ def slow_square(x):
 # -- the cluster ----------------------------------------------------------------------------------
 #: What Dask writes into this process's environment to pass it to its worker processes.
 DASK_ENVIRON = ("MALLOC_TRIM_THRESHOLD_", "OMP_NUM_THREADS", "MKL_NUM_THREADS",
-                "OPENBLAS_NUM_THREADS", "PYTHONHASHSEED")
+                "OPENBLAS_NUM_THREADS", "PYTHONHASHSEED", "NUMBA_NUM_THREADS")
 
 
 @pytest.fixture(scope="module")
@@ -111,11 +116,35 @@ def test_the_same_results_serially_on_a_client_and_on_a_scheduler(function, plan
     assert sweep(function, plants, scheduler=cluster.scheduler_address, progress=False) == serial
 
 
+def test_a_design_search_generation_is_the_same_on_the_cluster(client):
+    """The automatic design's objective (resetlab.paper.autodesign, pickled with its plant and
+    grids) evaluates a generation on two worker processes to the serial Evaluations, so that
+    `make design` finds the same design on any number of workers."""
+    from resetlab.paper import load_stage
+    from resetlab.paper.autodesign import BUDGETS, _Objective, case7_parameters
+
+    b = BUDGETS["quick"]
+    objective = _Objective(load_stage(), b["n_margins"], b["n_resets"],
+                           b["n_simulated"])
+    rng = np.random.default_rng(3)
+    xs = [objective.coordinates(case7_parameters())] + [
+        np.array([rng.uniform(lo, hi) for lo, hi in objective.bounds()]) for _ in range(5)]
+    serial = [objective.evaluate(x) for x in xs]
+    spread = sweep(objective.evaluate, xs, client=client, progress=False)
+    key = [(e.reason, e.cost, e.k_p, e.resets_max, e.resets_share) for e in serial]
+    assert [(e.reason, e.cost, e.k_p, e.resets_max, e.resets_share) for e in spread] == key
+    assert serial[0].feasible  # Case 7 itself: simulated on the workers too
+
+
+@pytest.mark.cluster
 @pytest.mark.parametrize("processes", [False, None])
 def test_the_same_results_on_a_local_cluster_the_call_starts(processes, plants):
     before = {k: os.environ.get(k) for k in DASK_ENVIRON}
     serial = sweep(simulated, plants[:6], workers=1)
-    assert sweep(simulated, plants[:6], workers=2, processes=processes, progress=False) == serial
+    spread = sweep(simulated_where, plants[:6], workers=2, processes=processes, progress=False)
+    assert [s for s, _ in spread] == serial
+    if processes is None:  # each worker process runs the kernel on its one thread
+        assert {t for _, t in spread} == {"1"}
     # nothing of Dask's worker environment is left in ours
     assert {k: os.environ.get(k) for k in DASK_ENVIRON} == before
 
@@ -178,6 +207,7 @@ def _raise_unpicklable_on_3(x):
     return x
 
 
+@pytest.mark.slow
 def test_a_bad_scheduler_address_fails_fast_naming_scheduler():
     t0 = time.perf_counter()
     with pytest.raises(ConnectionError, match=r"scheduler='tcp://127.0.0.1:1'.*within 1 s"):
@@ -199,6 +229,7 @@ class _Recorder:
         return c
 
 
+@pytest.mark.cluster
 def test_the_local_cluster_closes_on_error_and_on_ctrl_c(monkeypatch):
     monkeypatch.setattr(distributed, "LocalCluster", _Recorder)
     _Recorder.made.clear()
@@ -332,6 +363,7 @@ def test_plant_helpers_refuse_bad_input():
         monte_carlo_plants(rigid, 2, seed=1)
 
 
+@pytest.mark.cluster
 def test_executor_shares_one_cluster_between_sweeps():
     from resetlab.sweep import executor
 

@@ -69,6 +69,7 @@ def test_max_admissible_gain_is_on_a_bound(pm_deg, gm_db):
     assert ch2.phase_margin < pm or ch2.gain_margin < gm
 
 
+@pytest.mark.slow
 def test_tuned_margins_by_an_independent_scan(tuned):
     """The tuned loop meets PM >= 60 deg and GM >= 6 dB by _margins_by_scan (not the
     max_admissible_gain/loop_margins pair the tuning uses), and both agree."""
@@ -106,6 +107,7 @@ def test_tuned_linear_case_by_stability_margins(stage, tuned_cases):
     assert pms[i] >= 60 - 1e-3 and mag_to_db(gms[j]) >= 6 - 1e-3
 
 
+@pytest.mark.slow
 def test_tuned_case_beats_table_v_on_the_bounds(tuned, stage):
     """Table V's controller with k_p scaled to the largest gain meeting the bounds is a point of
     the search (its start), so the tuned crossover is at least its crossover.

@@ -27,6 +27,7 @@ def case1():
     return rl.discretise(paper_case(1), SAMPLE_TIME)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model", vs.MODELS)
 def test_calibration_reproduces_the_recorded_stage(targets, model):
     """The recorded package data are what the calibration gives (to its own 1e-6), and the
@@ -39,6 +40,7 @@ def test_calibration_reproduces_the_recorded_stage(targets, model):
     assert [c["f_hz"] for c in rec.provenance["calibrated_on"]] == [f for _, f in cal.cells]
 
 
+@pytest.mark.slow
 def test_linear_stage_is_the_amplitude_noise_calibration(targets, case1):
     """The linear model is resetlab.experiment.calibrate_amplitude_noise on Case 1 at 100 and
     1 Hz with the tracking notebook's runs: the same numbers."""

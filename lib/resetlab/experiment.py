@@ -66,6 +66,7 @@ __all__ = [
     "MeasuredResponse",
     "AmplitudeNoiseCalibration",
     "measure_responses",
+    "measure_resets",
     "merge_responses",
     "refinement_frequencies",
     "tracking_run",
@@ -237,9 +238,14 @@ def _harmonics(res: SimulationResult, omega: float, periods: int) -> tuple:
     t = res.t[sl]
     # the measured output y_m = r - e (y plus the sensor noise), as a lab records it
     r1, e1, y1 = (fourier_coefficient(x[sl], t, omega, 1) for x in (res.r, res.e, res.r - res.e))
-    idx = res.reset_indices
-    n_reset = np.count_nonzero(idx >= sl.start)
-    return r1, e1, y1, n_reset / periods, float(np.max(np.abs(res.e[sl])))
+    return (r1, e1, y1, _resets_in_window(res, omega, periods),
+            float(np.max(np.abs(res.e[sl]))))
+
+
+def _resets_in_window(res: SimulationResult, omega: float, periods: int) -> float:
+    """Resets per period in the steady window of a run (its last ``periods`` periods)."""
+    sl, _ = steady_window(res.t.size, res.dt, omega, periods=periods)
+    return np.count_nonzero(res.reset_indices >= sl.start) / periods
 
 
 def measure_responses(loops: ResetLoop | DiscreteLoop | Sequence[ResetLoop | DiscreteLoop],
@@ -325,6 +331,75 @@ def measure_responses(loops: ResetLoop | DiscreteLoop | Sequence[ResetLoop | Dis
     >>> m.resets_per_period.tolist()
     [7.5, 2.0]
     """
+    dls, dt, wc, n_settle, n_win, m = _sine_runs(loops, omega, dt, settle, settle_periods,
+                                                 min_periods, min_window)
+    a = positive_scalar(amplitude, "amplitude", unit="plant output units")
+    out = _run_sines(dls, wc, n_settle, n_win, m, a, dt, noise_std, seed, input_nonlinearity)
+    return tuple(MeasuredResponse(wc.copy(), o[:, 0], o[:, 1], o[:, 2], o[:, 3].real,
+                                  o[:, 4].real, m.copy(), dl.reset is not None)
+                 for o, dl in zip(out, dls, strict=True))
+
+
+def measure_resets(loop: ResetLoop | DiscreteLoop, omega: ArrayLike, *, dt: float | None = None,
+                   settle: float = 0.15, settle_periods: int = 2, min_periods: int = 4,
+                   min_window: float = 0.02) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Resets per period of a loop's sine responses: :func:`measure_responses`' runs, counted.
+
+    The same runs as :func:`measure_responses` (``r = sin(omega' t)`` from rest, the
+    transient, then whole periods at the coherent frequency ``omega'``), without noise or
+    input nonlinearity, and only the resets in the window counted: the same
+    ``resets_per_period`` without the Fourier analysis, for a screening that needs no more
+    (an automatic design's).
+
+    Parameters
+    ----------
+    loop : ResetLoop or DiscreteLoop
+        The loop (a continuous one is discretised at ``dt``).
+    omega : array_like, 1-D
+        Target frequencies [rad/s], > 0, below Nyquist.
+    dt : float, optional
+        Sample time [s], > 0: required for a continuous loop.
+    settle, settle_periods, min_periods, min_window
+        As for :func:`measure_responses`.
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        The coherent frequencies [rad/s], increasing, and the mean resets per period there.
+
+    Raises
+    ------
+    TypeError, ValueError, SimulationDivergedError
+        As :func:`measure_responses`.
+
+    Examples
+    --------
+    The toy loop of :func:`measure_responses`: 7.5 resets per period at 100 rad/s, two at
+    300 rad/s, as it measures them:
+
+    >>> import control as ct
+    >>> import numpy as np
+    >>> import resetlab as rl
+    >>> cg = rl.design_cglp(np.deg2rad(20.0), 200.0, 100.0, gamma=0.0)
+    >>> G = ct.tf([1e6], [1, 200, 1e6])
+    >>> loop = rl.DualLoop(G, None, cg.linear_part * rl.pi_controller(0.3, 600.0),
+    ...                    reset=cg.reset_element)
+    >>> w, n = rl.measure_resets(loop, [100.0, 300.0], dt=1e-4)
+    >>> n.tolist()
+    [7.5, 2.0]
+    """
+    if not isinstance(loop, ResetLoop | DiscreteLoop):
+        raise TypeError(f"loop must be a ResetLoop (DualLoop included) or a DiscreteLoop; got "
+                        f"{describe(loop)}")
+    dls, dt, wc, n_settle, n_win, m = _sine_runs(loop, omega, dt, settle, settle_periods,
+                                                 min_periods, min_window)
+    out = _run_sines(dls, wc, n_settle, n_win, m, 1.0, dt, 0.0, None, None, harmonics=False)
+    return wc.copy(), out[0, :, 3].real.copy()
+
+
+def _sine_runs(loops, omega, dt, settle, settle_periods, min_periods, min_window) -> tuple:
+    """The discrete loops, ``dt``, the coherent frequencies and each run's transient, window
+    (samples) and periods, checked (:func:`measure_responses`' arguments)."""
     single = isinstance(loops, ResetLoop | DiscreteLoop)
     seq = [loops] if single else list(loops) if isinstance(loops, Sequence) else None
     if not seq:
@@ -333,7 +408,6 @@ def measure_responses(loops: ResetLoop | DiscreteLoop | Sequence[ResetLoop | Dis
     dls = [_as_discrete(lp, dt, f"loops[{i}]") for i, lp in enumerate(seq)]
     dt = _common_dt(dls)
     w = np.sort(as_frequencies(omega).reshape(-1))
-    a = positive_scalar(amplitude, "amplitude", unit="plant output units")
     settle = finite_scalar(settle, "settle")
     if settle < 0:
         raise ValueError(f"settle must be >= 0 [s]; got {settle!r}")
@@ -343,16 +417,14 @@ def measure_responses(loops: ResetLoop | DiscreteLoop | Sequence[ResetLoop | Dis
     wc, first = np.unique(wc, return_index=True)  # targets that met on one coherent point
     m, n_win = m[first], n_win[first]
     n_settle = np.ceil(np.maximum(settle, settle_periods * _period(wc)) / dt).astype(int)
-    out = _run_sines(dls, wc, n_settle, n_win, m, a, dt, noise_std, seed, input_nonlinearity)
-    return tuple(MeasuredResponse(wc.copy(), o[:, 0], o[:, 1], o[:, 2], o[:, 3].real,
-                                  o[:, 4].real, m.copy(), dl.reset is not None)
-                 for o, dl in zip(out, dls, strict=True))
+    return dls, dt, wc, n_settle, n_win, m
 
 
 def _run_sines(dls: list[DiscreteLoop], wc: NDArray, n_settle: NDArray, n_win: NDArray,
                m: NDArray, a: float, dt: float, noise_std: float, seed: int | None,
-               nonlinearity=None) -> NDArray:
-    """Harmonics ``(R1, E1, Y1, resets/period, peak |e|)`` per (loop, frequency), batched."""
+               nonlinearity=None, harmonics: bool = True) -> NDArray:
+    """Harmonics ``(R1, E1, Y1, resets/period, peak |e|)`` per (loop, frequency), batched;
+    without ``harmonics`` only the resets per period (the rest 0)."""
     runs = [(i, j) for i in range(len(dls)) for j in range(wc.size)]
     lengths = np.array([n_settle[j] + n_win[j] for _, j in runs])
     source = _noise_source(noise_std, seed)
@@ -370,7 +442,10 @@ def _run_sines(dls: list[DiscreteLoop], wc: NDArray, n_settle: NDArray, n_win: N
         res = _simulate_runs(dls, [runs[g][0] for g in group], refs, noise, nonlinearity)
         for g, rr in zip(group, res, strict=True):
             j = runs[g][1]
-            out[g] = _harmonics(rr, float(wc[j]), int(m[j]))
+            if harmonics:
+                out[g] = _harmonics(rr, float(wc[j]), int(m[j]))
+            else:
+                out[g, 3] = _resets_in_window(rr, float(wc[j]), int(m[j]))
     return out.reshape(len(dls), wc.size, 5)
 
 

@@ -486,11 +486,11 @@ def _check_band(band: tuple[float, float]) -> tuple[float, float]:
 def _denominator(theta: NDArray, order: int) -> NDArray:
     """Monic stable denominator from log-parameterised first/second-order factors."""
     den = np.array([1.0])
-    for i in range(order // 2):
+    for i in range(order // 2):  # np.convolve: np.polymul's product without its overhead
         a1, a0 = np.exp(theta[2 * i : 2 * i + 2])
-        den = np.polymul(den, [1.0, a1, a0])
+        den = np.convolve(den, [1.0, a1, a0])
     if order % 2:
-        den = np.polymul(den, [1.0, np.exp(theta[-1])])
+        den = np.convolve(den, [1.0, np.exp(theta[-1])])
     return den
 
 

@@ -284,7 +284,10 @@ def _local_cluster(workers: int | None, threads_per_worker: int | None,
     worker processes start without ``MALLOC_TRIM_THRESHOLD_=65536``, with which glibc gives
     every large array back to the system when it is freed: a simulation then runs 1.7 times
     slower there than in the calling process (its result arrays are faulted in anew each run;
-    for a cluster that lives one call, the memory Dask saves this way does not matter). And
+    for a cluster that lives one call, the memory Dask saves this way does not matter). Each
+    worker runs the simulation kernel on its own threads only (``NUMBA_NUM_THREADS``, as Dask
+    sets ``OMP_NUM_THREADS`` for BLAS): a kernel spreading its runs over every core in every
+    worker would put two threads on each core. And
     the variables Dask sets in this process's environment to pass them to its workers
     (``OMP_NUM_THREADS=1``, ``PYTHONHASHSEED``, ...) are restored once they have started, so
     that nothing started later by the caller inherits them.
@@ -293,11 +296,13 @@ def _local_cluster(workers: int | None, threads_per_worker: int | None,
     from dask.system import CPU_COUNT
     from distributed import LocalCluster
 
-    keys = [*dask.config.get("distributed.nanny.pre-spawn-environ"), "PYTHONHASHSEED"]
+    keys = [*dask.config.get("distributed.nanny.pre-spawn-environ"), "PYTHONHASHSEED",
+            "NUMBA_NUM_THREADS"]
     saved = {k: os.environ.get(k) for k in keys}
     try:
         with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_":
-                              None}):
+                              None, "distributed.nanny.pre-spawn-environ.NUMBA_NUM_THREADS":
+                              str(threads_per_worker or 1)}):
             return LocalCluster(n_workers=workers or CPU_COUNT,
                                 threads_per_worker=threads_per_worker or 1,
                                 processes=processes is not False,

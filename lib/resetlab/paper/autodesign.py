@@ -101,7 +101,7 @@ from scipy.optimize import brentq, differential_evolution, minimize_scalar
 
 from .._validate import count, describe
 from ..cglp import CgLp, design_cglp
-from ..experiment import measure_responses
+from ..experiment import measure_resets, measure_responses
 from ..loop import DualLoop, ResetLoop, UnstableLoopError
 from ..lti import shaping_filter
 from ..margins import LoopMargins, crossover, loop_margins, max_admissible_gain
@@ -144,6 +144,9 @@ __all__ = [
     "confirm_by_simulation",
     "result_rows",
     "design_case8",
+    "design_spec",
+    "omega_b_of_cost",
+    "case7_constrained",
     "case7_baselines",
 ]
 
@@ -185,13 +188,13 @@ _NOTCH = ("f_N1_hz", "Q_11", "Q_12")
 
 #: Budgets of :func:`design_case8`: DE's population multiplier and generation limit, the
 #: search's grids (margins: points over 10-5000 Hz; predicted resets: points over 20-300 Hz;
-#: simulated resets: frequencies over 20-300 Hz), the compass polish's evaluations and the
-#: candidates to confirm.
+#: simulated resets: frequencies over 20-300 Hz), the compass polish's evaluations, the
+#: candidates to confirm, and the evaluations of :func:`case7_constrained`'s compass search.
 BUDGETS: dict[str, dict[str, int]] = {
     "quick": {"popsize": 3, "maxiter": 3, "n_margins": 600, "n_resets": 16, "n_simulated": 12,
-              "polish_evaluations": 44, "n_confirm": 3},
+              "polish_evaluations": 44, "n_confirm": 3, "constrained_evaluations": 44},
     "full": {"popsize": 8, "maxiter": 60, "n_margins": 1200, "n_resets": 40, "n_simulated": 24,
-             "polish_evaluations": 880, "n_confirm": 3},
+             "polish_evaluations": 880, "n_confirm": 3, "constrained_evaluations": 400},
 }
 
 #: Penalty offsets of the failing checks, in the order they are made (last first): the cost
@@ -582,10 +585,7 @@ class AutoDesign:
                       "nrc_n": float(NRC_N), "f_nrc_hz": float(F_FIRST_RESONANCE_HZ)}
 
     def spec(self, name: str = "Case 8", description: str | None = None):
-        """The design as a controller file's contents (:mod:`resetlab.paper.spec`).
-
-        The CgLp by its corners, the paper's shaping filter, the tracking controller with
-        its two notches and the paper's NRC, so that ``spec().loop()`` is :attr:`loop`.
+        """The design as a controller file's contents (:func:`design_spec`).
 
         Parameters
         ----------
@@ -597,28 +597,13 @@ class AutoDesign:
         Returns
         -------
         resetlab.paper.spec.ControllerSpec
+            Its ``loop()`` is :attr:`loop`, bit for bit.
         """
-        from .spec import SCHEMA, load_spec
-
-        p = self.parameters_dict()
         text = description or (
             f"Designed by resetlab.paper.autodesign.design_case8: omega_b "
             f"{rad_to_hz(self.margins.omega_b):.1f} Hz predicted under PM >= 60 deg, "
             f"GM >= 6 dB, peak |S_er,1| <= 6 dB and two resets per period over 20-300 Hz.")
-        return load_spec({
-            "schema": SCHEMA, "name": name, "description": text,
-            "damping": {"type": "nrc", "gamma": p["nrc_gamma"],
-                        "f_a_hz": p["nrc_n"] * p["f_nrc_hz"]},
-            "tracking": {"k_p": p["k_p"], "f_i_hz": p["f_i_hz"],
-                         "notches": [{"f_hz": p["f_N1_hz"], "q_num": p["Q_11"],
-                                      "q_den": p["Q_12"]},
-                                     {"f_hz": p["f_N2_hz"], "q_num": p["Q_21"],
-                                      "q_den": p["Q_22"]}],
-                         "f_lpf_hz": p["f_lpf_hz"]},
-            "reset": {"type": "cglp", "f_l_hz": p["f_l_hz"], "f_f_hz": p["f_f_hz"],
-                      "gamma": p["gamma"]},
-            "shaping": {"type": "paper", "f_L_hz": p["f_L_hz"], "f_H_hz": p["f_H_hz"],
-                        "lambda": p["lam"], "Q": p["Q"], "fit_order": 2}})
+        return design_spec(self.search_parameters(), self.k_p, name, text)
 
     def tracking_spec(self) -> TrackingSpec:
         """The tracking controller as a :class:`~resetlab.paper.cases.TrackingSpec`.
@@ -846,6 +831,55 @@ def build_loop(parameters: Mapping[str, float], k_p: float, plant=None,
     return loop
 
 
+def design_spec(parameters: Mapping[str, float], k_p: float, name: str,
+                description: str = ""):
+    """A design as a controller file's contents (:mod:`resetlab.paper.spec`).
+
+    The CgLp by phase lead (``phase_lead_deg`` at ``f_c_hz``, ``f_l_hz = f_l_ratio f_c_hz``,
+    ``gamma``: the route of :func:`build_loop`, so that the file's loop is the search's bit
+    for bit), the paper's shaping filter (``f_H_hz = f_H_ratio f_L_hz``, second-order fit),
+    Case 7's tracking controller with ``k_p`` and the first notch of ``parameters``, and the
+    paper's NRC.
+
+    Parameters
+    ----------
+    parameters : dict
+        The searched parameters (:data:`SEARCH_SPACE` names, paper units).
+    k_p : float
+        Tracking gain [-], > 0.
+    name : str
+        The controller's name.
+    description : str
+        Its description.
+
+    Returns
+    -------
+    resetlab.paper.spec.ControllerSpec
+
+    Raises
+    ------
+    TypeError, ValueError
+        As :func:`build_loop`.
+    """
+    from .spec import SCHEMA, load_spec
+
+    p = _check_parameters(parameters)
+    t = _tracking(p, _positive(k_p, "k_p"))
+    return load_spec({
+        "schema": SCHEMA, "name": name, "description": description,
+        "damping": {"type": "nrc", "gamma": float(NRC_GAMMA),
+                    "f_a_hz": float(NRC_N) * float(F_FIRST_RESONANCE_HZ)},
+        "tracking": {"k_p": t.k_p, "f_i_hz": t.f_i_hz,
+                     "notches": [{"f_hz": t.f_N1_hz, "q_num": t.Q_11, "q_den": t.Q_12},
+                                 {"f_hz": t.f_N2_hz, "q_num": t.Q_21, "q_den": t.Q_22}],
+                     "f_lpf_hz": t.f_lpf_hz},
+        "reset": {"type": "cglp", "phase_lead_deg": p["phase_lead_deg"], "f_c_hz": p["f_c_hz"],
+                  "f_l_hz": p["f_l_ratio"] * p["f_c_hz"], "gamma": p["gamma"]},
+        "shaping": {"type": "paper", "f_L_hz": p["f_L_hz"],
+                    "f_H_hz": p["f_L_hz"] * p["f_H_ratio"], "lambda": p["lam"], "Q": p["Q"],
+                    "fit_order": 2}})
+
+
 # -- the gain and the objective -----------------------------------------------------------------
 def _s_peak(L: NDArray) -> float:
     return float(np.max(np.abs(1.0 / (1.0 + L))))
@@ -963,16 +997,21 @@ class _Objective:
         if share > 0:
             return _infeasible(p, "resets", c, wb, limit, int(n_r.max()), share)
         try:
-            (m,) = measure_responses(loop, self.omega_sim, dt=SAMPLE_TIME, settle=0.15)
+            sim = self._simulated(loop)
         except SimulationDivergedError:
             return _infeasible(p, "diverged", c, wb, limit, int(n_r.max()))
-        sim = m.resets_per_period
         bad = float(np.mean(np.abs(sim - 2.0) > 1e-9))
         if bad > 0:
             return _infeasible(p, "simulated resets", c, wb, limit, int(n_r.max()), 0.0,
                                float(sim.max()), bad)
         return Evaluation(p, c, wb, limit, int(n_r.max()), 0.0, float(sim.max()), "",
                           -hz_to_rad(wb) / _OMEGA_NORM)
+
+
+    def _simulated(self, loop: ResetLoop) -> NDArray:
+        """Resets per period of the sampled loop at the simulated frequencies (the
+        multiple_reset notebook's runs, counted without their Fourier analysis)."""
+        return measure_resets(loop, self.omega_sim, dt=SAMPLE_TIME, settle=0.15)[1]
 
 
 def evaluate_design(parameters: Mapping[str, float], plant=None, *, k_p: float | None = None,
@@ -1381,6 +1420,31 @@ def _compass(objective: _Objective, recorder: _Recorder, x0: NDArray, max_evalua
     return lo + u * (hi - lo), used
 
 
+def omega_b_of_cost(cost: float) -> float:
+    """The crossover [Hz] of a feasible point from its cost (the objective's
+    ``-omega_b/(2 pi 1000 rad/s)``); nan for an infeasible one (cost >= 0).
+
+    Parameters
+    ----------
+    cost : float
+        A cost of the search (:attr:`Evaluation.cost`, an entry of
+        :attr:`OptimisationHistory.best_cost`).
+
+    Returns
+    -------
+    float
+        omega_b [Hz], or nan.
+
+    Examples
+    --------
+    >>> from resetlab.paper.autodesign import omega_b_of_cost
+    >>> round(omega_b_of_cost(-0.4094), 6), omega_b_of_cost(1.5)
+    (409.4, nan)
+    """
+    cost = float(cost)
+    return float(rad_to_hz(-cost * _OMEGA_NORM)) if cost < 0 else math.nan
+
+
 def _check_call(budget, seed, map_, confirm) -> None:
     if not isinstance(budget, str) or budget not in BUDGETS:
         raise ValueError(f"budget must be one of {sorted(BUDGETS)}; got {describe(budget)}")
@@ -1498,17 +1562,58 @@ def _auto_design(c: Candidate, others: tuple[Candidate, ...], history: Optimisat
 
 
 # -- baselines ------------------------------------------------------------------------------------
-def case7_baselines(plant=None, *, simulate: bool = True) -> dict[str, Baseline]:
+def case7_constrained(plant=None, *, budget: str = "full", map: Callable = map
+                      ) -> tuple[dict[str, float], float]:
+    """Case 7 with ``k_p`` and the first notch retuned under all of :func:`design_case8`'s
+    constraints: the like-for-like baseline of Case 8.
+
+    The same freedom as the paper's tuning (``k_p`` the largest admissible gain, ``N_1``
+    in tune_case's box), the CgLp and shaping filter of Case 7 kept: the compass search of
+    :func:`design_case8`'s polish over the notch from Table V, on the budget's grids, then
+    the gain refined (:func:`resetlab.paper.autodesign.check_constraints`' grids).
+
+    Parameters
+    ----------
+    plant : optional
+        The plant; default the calibrated stage.
+    budget : {"full", "quick"}
+        :data:`BUDGETS` (its grids and ``constrained_evaluations``).
+    map : callable
+        Map-like ``map(function, items)`` for the evaluations (the result does not depend
+        on it).
+
+    Returns
+    -------
+    (dict, float)
+        The searched parameters (:data:`SEARCH_SPACE` names) and ``k_p``.
+
+    Raises
+    ------
+    TypeError, ValueError
+        If ``plant``, ``budget`` or ``map`` is not valid.
+    """
+    _check_call(budget, 0, map, "resets")
+    plant = _plant(plant)
+    damping = case_loop_blocks(7, plant)["damping"]
+    p7 = case7_parameters()
+    b = BUDGETS[budget]
+    obj = _Objective(plant, b["n_margins"], b["n_resets"], b["n_simulated"], free=_NOTCH,
+                     fixed=p7)
+    x, _ = _compass(obj, _Recorder(obj, map), obj.coordinates(p7), b["constrained_evaluations"])
+    p = obj.parameters(x)
+    return p, _refined_gain(plant, damping, p, 1.0)
+
+
+def case7_baselines(plant=None, *, simulate: bool = True,
+                    constrained: tuple[Mapping[str, float], float] | None = None
+                    ) -> dict[str, Baseline]:
     """Case 7's omega_b on the same model, three ways, with the constraints checked.
 
     - ``"table_v"``: the paper's Case 7 (Table V's ``k_p`` and notch);
     - ``"tuned"``: :func:`resetlab.paper.tuning.tune_case` (the open_loop notebook's
       Table III procedure: ``k_p`` and ``N_1`` for the largest omega_b at PM >= 60 deg and
       GM >= 6 dB, on its grid of 1500 points over 10-5000 Hz), which does not bound |S|;
-    - ``"constrained"``: the same freedom (``k_p`` the largest admissible gain, ``N_1``
-      in tune_case's box) under all of :func:`design_case8`'s constraints, the CgLp and
-      shaping filter kept (the compass search of :func:`design_case8`'s polish over the
-      notch from Table V, full grids). The like-for-like baseline of Case 8.
+    - ``"constrained"``: :func:`case7_constrained`, the like-for-like baseline of Case 8.
 
     Parameters
     ----------
@@ -1516,6 +1621,10 @@ def case7_baselines(plant=None, *, simulate: bool = True) -> dict[str, Baseline]
         The plant; default the calibrated stage.
     simulate : bool
         Run :func:`confirm_by_simulation` on each (seconds).
+    constrained : (dict, float), optional
+        The constrained baseline's searched parameters and ``k_p`` as
+        :func:`case7_constrained` gives them (``make design`` records them); default:
+        computed here (a search of about a minute).
 
     Returns
     -------
@@ -1543,17 +1652,14 @@ def case7_baselines(plant=None, *, simulate: bool = True) -> dict[str, Baseline]
     tuned = tune_case(7, plant, hz_to_rad(np.geomspace(10.0, 5000.0, 1500)))
     add("tuned", "tune_case(7): k_p and N_1 at PM >= 60 deg, GM >= 6 dB (|S| not bounded)",
         p7 | {n: getattr(tuned.tracking, n) for n in _NOTCH}, tuned.tracking.k_p)
-    b = BUDGETS["full"]
-    obj = _Objective(plant, b["n_margins"], b["n_resets"], b["n_simulated"], free=_NOTCH,
-                     fixed=p7)
-    x, _ = _compass(obj, _Recorder(obj, map), obj.coordinates(p7), 400)
-    p = obj.parameters(x)
+    p, k_p = case7_constrained(plant) if constrained is None else constrained
     add("constrained", "k_p and N_1 under all of design_case8's constraints (CgLp and "
-        "shaping filter of Case 7)", p, _refined_gain(plant, damping, p, 1.0))
+        "shaping filter of Case 7)", _check_parameters(p), _positive(k_p, "k_p"))
     return out
 
 
-def result_rows(design: AutoDesign, baselines: Mapping[str, Baseline], confirm: str) -> list:
+def result_rows(check: ConstraintCheck, simulation: SimulationCheck,
+                baselines: Mapping[str, Baseline], confirm: str) -> list:
     """The ``design`` notebook's results: Case 8's margins, predicted and measured, its gain
     over Case 7, and the three targets of the design as verdicts.
 
@@ -1564,8 +1670,10 @@ def result_rows(design: AutoDesign, baselines: Mapping[str, Baseline], confirm: 
 
     Parameters
     ----------
-    design : AutoDesign
-        The result of :func:`design_case8`.
+    check : ConstraintCheck
+        :func:`check_constraints` on Case 8's loop.
+    simulation : SimulationCheck
+        :func:`confirm_by_simulation` on Case 8's loop.
     baselines : mapping
         :func:`case7_baselines` on the same plant (``"table_v"`` and ``"constrained"`` used).
     confirm : {"resets", "margins"}
@@ -1577,7 +1685,7 @@ def result_rows(design: AutoDesign, baselines: Mapping[str, Baseline], confirm: 
     """
     from .results import claim, result
 
-    c, sim = design.check, design.simulation
+    c, sim = check, simulation
     gain = {k: 100 * (c.omega_b_hz / baselines[k].omega_b_hz - 1)
             for k in ("table_v", "constrained")}
     note = f"Case 7 (Table V) {baselines['table_v'].omega_b_hz:.1f} Hz on the same model"

@@ -50,6 +50,7 @@ from ..units import hz_to_rad, mag_to_db, rad_to_hz
 __all__ = [
     "COLORS",
     "scorecard_figure",
+    "design_search",
     "case_style",
     "lead_style",
     "fig1b_plant",
@@ -665,6 +666,51 @@ def scorecard_figure(cards: Mapping[str, object]):
         ax.set_xlim(-0.5, len(names) - 0.5)
         ax.grid(axis="y", alpha=0.3)
     _rms_panel(axes.flat[8], cards, styles)
+    fig.tight_layout()
+    return fig
+
+
+def design_search(best_omega_b_hz: Sequence[float], outcomes: Mapping[str, int],
+                  references_hz: Mapping[str, float], case8_hz: float) -> Figure:
+    """What the automatic design's search did: its best crossover per generation, and its
+    evaluations by outcome.
+
+    Parameters
+    ----------
+    best_omega_b_hz : sequence of float
+        The best feasible omega_b after each generation [Hz] (nan before the first).
+    outcomes : mapping of str to int
+        Evaluations by outcome (``"feasible"`` and each rejection reason).
+    references_hz : mapping of str to float
+        Crossovers drawn as dashed lines for comparison (e.g. Case 7's) [Hz].
+    case8_hz : float
+        The confirmed design's omega_b [Hz] (after the search's polish and the measured
+        margins), drawn at the right end.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    best = np.asarray(best_omega_b_hz, dtype=float)
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11.0, 3.6),
+                                 gridspec_kw={"width_ratios": (1.6, 1.0)})
+    gen = np.arange(1, best.size + 1)
+    ax.step(gen, best, where="post", color=COLORS["gray"], lw=1.5,
+            label="best feasible point of the search")
+    ax.plot(gen[-1], case8_hz, "D", color="k", ms=6, label="Case 8, confirmed")
+    for (name, f), ls in zip(references_hz.items(), ("--", ":", "-."), strict=False):
+        ax.axhline(f, color=COLORS["green"], ls=ls, lw=1.0, label=f"{name} ({f:.1f} Hz)")
+    ax.set_xlabel("Generation")
+    ax.set_ylabel(r"$\omega_b$ [Hz]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="small", loc="center right")
+    names = sorted(outcomes, key=lambda k: (k != "feasible", -outcomes[k]))
+    bx.barh(np.arange(len(names)), [outcomes[n] for n in names],
+            color=[COLORS["green"] if n == "feasible" else COLORS["gray"] for n in names])
+    bx.set_yticks(np.arange(len(names)), names)
+    bx.invert_yaxis()
+    bx.set_xlabel("Evaluations")
+    bx.grid(axis="x", alpha=0.3)
     fig.tight_layout()
     return fig
 

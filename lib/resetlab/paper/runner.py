@@ -229,21 +229,6 @@ def _out_dir(out_dir: Path | str | None, stem: str) -> Path:
     return out.resolve()
 
 
-def _session_kernel_manager():
-    from jupyter_client.manager import KernelManager
-
-    class SessionKernelManager(KernelManager):
-        """A kernel in a session of its own: Ctrl-C (SIGINT to the terminal's process group)
-        reaches the runner, which shuts the kernel down, not the kernel itself."""
-
-        def pre_start_kernel(self, **kw):
-            cmd, kw = super().pre_start_kernel(**kw)
-            kw["independent"] = True
-            return cmd, kw
-
-    return SessionKernelManager
-
-
 def run_notebook(stem: str, parameters: Mapping[str, Any] | None = None,
                  out_dir: Path | str | None = None, kernel_name: str = "python3") -> Path:
     """Execute ``notebooks/<stem>.ipynb`` with papermill; return the executed notebook's path.
@@ -262,8 +247,6 @@ def run_notebook(stem: str, parameters: Mapping[str, Any] | None = None,
     import papermill as pm
     from traitlets.config import Config
 
-    _SessionKernelManager = _session_kernel_manager()  # noqa: N806
-
     params = dict(parameters or {})
     if "out_dir" in params:
         raise ParameterError("give the output folder once, as out_dir= (--out-dir), not also "
@@ -278,9 +261,15 @@ def run_notebook(stem: str, parameters: Mapping[str, Any] | None = None,
     partial = target.with_name(f".{stem}.partial.ipynb")
     ipc = Config({"KernelManager": {"transport": "ipc", "ip": os.path.join(sockets, "k")}})
     try:
+        # The kernel runs in a session of its own (jupyter_client's launcher on POSIX): Ctrl-C,
+        # SIGINT to the terminal's process group, reaches the runner alone, which kills the
+        # kernel (shutdown_kernel="immediate": a busy kernel would answer a shutdown request
+        # only when its cell ends), and the kernel ends with the runner (JPY_PARENT_PID).
+        # nbclient's asynchronous kernel manager, so that nothing waits for a busy kernel's
+        # reply while the run is ended.
         pm.execute_notebook(str(source), str(partial), parameters=params, kernel_name=kernel_name,
-                            config=ipc, kernel_manager_class=_SessionKernelManager,
-                            cwd=str(find_root()), progress_bar=False)
+                            config=ipc, cwd=str(find_root()), progress_bar=False,
+                            shutdown_kernel="immediate")
         partial.replace(target)  # the commit point: the notebook ran to the end
         failed.unlink(missing_ok=True)
     except pm.PapermillExecutionError as exc:

@@ -608,15 +608,22 @@ def discretise(loop: ResetLoop, dt: float) -> DiscreteLoop:
     >>> np.abs(ratio).round(3).tolist(), np.rad2deg(np.angle(ratio)).round(2).tolist()
     ([1.0], [-0.57])
     """
+    return _discretise(loop, dt, shared=False)
+
+
+def _discretise(loop: ResetLoop, dt: float, shared: bool) -> DiscreteLoop:
+    """:func:`discretise`; ``shared``: each block's discrete form taken from the block
+    memory (:func:`_block`), for the run functions, which never hand the loop out."""
     if not isinstance(loop, ResetLoop):
         raise TypeError(f"loop must be a ResetLoop (DualLoop included); "
                         f"got {type(loop).__name__}")
     dt = positive_scalar(dt, "dt", unit="s")
     _refuse_measured(loop)
-    plant = _discrete_plant(loop.plant, dt)
+    plant = _block("plant", loop.plant, dt, shared, lambda: _discrete_plant(loop.plant, dt))
     reset = loop.reset
     flow = None if reset is None else _tustin(reset.base_linear, dt, balance=False)
-    blocks = {b: _tustin(getattr(loop, b), dt)
+    blocks = {b: _block(b, getattr(loop, b), dt, shared,
+                        lambda b=b: _tustin(getattr(loop, b), dt))
               for b in ("c_pre", "shaping", "c_par", "c_pos", "damping")}
     mats = _assemble(dt, plant, reset, flow, **blocks)
     return DiscreteLoop(dt, plant, blocks["c_pos"], blocks["damping"], reset, flow,
@@ -627,6 +634,35 @@ def discretise(loop: ResetLoop, dt: float) -> DiscreteLoop:
 _CACHE_SIZE = 32
 _CACHE: OrderedDict = OrderedDict()
 _CACHE_LOCK = threading.Lock()
+
+
+_BLOCK_MEMORY_SIZE = 16
+_BLOCK_MEMORY: OrderedDict = OrderedDict()
+
+
+def _block(name: str, block: object, dt: float, shared: bool, make):
+    """``make()``, the discrete form of one block, remembered by the block's contents and
+    ``dt`` when ``shared``: the many loops of a design search or a sweep share their plant
+    and damping, whose discretisation (the plant's matrix exponentials: most of the time of
+    :func:`discretise`) is then done once. The same function of the same contents: the
+    same numbers bit for bit."""
+    key = None
+    if shared and block is not None:
+        prints = _fingerprint(block)
+        key = None if prints is None else (name, repr(float(dt)), prints)
+    if key is None:
+        return make()
+    with _CACHE_LOCK:
+        hit = _BLOCK_MEMORY.get(key)
+        if hit is not None:
+            _BLOCK_MEMORY.move_to_end(key)
+            return hit
+    value = make()
+    with _CACHE_LOCK:
+        _BLOCK_MEMORY[key] = value
+        while len(_BLOCK_MEMORY) > _BLOCK_MEMORY_SIZE:
+            _BLOCK_MEMORY.popitem(last=False)
+    return value
 
 
 def _discretise_cached(loop: ResetLoop, dt: float) -> DiscreteLoop:
@@ -644,7 +680,7 @@ def _discretise_cached(loop: ResetLoop, dt: float) -> DiscreteLoop:
         if hit is not None:
             _CACHE.move_to_end(key)
             return hit
-    dl = discretise(loop, dt)
+    dl = _discretise(loop, dt, shared=True)
     with _CACHE_LOCK:
         _CACHE[key] = dl
         while len(_CACHE) > _CACHE_SIZE:

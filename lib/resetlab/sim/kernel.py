@@ -26,8 +26,9 @@ step). How it is fast:
 - **Compiled once per machine.** The source goes to a cache folder
   (:func:`cache_dir`), named by the hash of its text, and is imported from there with
   numba's ``cache=True``: a new pattern compiles once (1.5 s for 5 states, 3-5 s for
-  the paper's 21-30), later processes load it in milliseconds. Nothing but numba and
-  numpy is needed, and the folder can be deleted at any time.
+  the paper's 21-30), later processes load it in milliseconds; a compilation says so in
+  one line on standard error. Nothing but numba and numpy is needed, and the folder can
+  be deleted at any time.
 - **Divergence checked every 64 steps.** Each run checks the largest state magnitude
   (and finiteness) every :data:`CHECK_EVERY` steps and at its end; when a check fails it
   replays those steps from the last good check, checking each one, so the failing step
@@ -443,6 +444,9 @@ def _compile(key: str, lay: _Layout, act: bool):
         return namespace["run"]
     path = folder / f"{name}.py"
     _write_once(path, _source(lay, cache=True, act=act))
+    if not any((folder / "__pycache__").glob(f"{name}.run-*.nbi")):  # numba's cache index
+        print(f"resetlab: compiling the simulation kernel of a new loop pattern ({key}); once "
+              f"per machine, cached in {folder}", file=sys.stderr)
     spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module  # numba's cache finds the module by its name
