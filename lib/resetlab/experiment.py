@@ -238,14 +238,13 @@ def _harmonics(res: SimulationResult, omega: float, periods: int) -> tuple:
     t = res.t[sl]
     # the measured output y_m = r - e (y plus the sensor noise), as a lab records it
     r1, e1, y1 = (fourier_coefficient(x[sl], t, omega, 1) for x in (res.r, res.e, res.r - res.e))
-    return (r1, e1, y1, _resets_in_window(res, omega, periods),
-            float(np.max(np.abs(res.e[sl]))))
+    return (r1, e1, y1, _resets_in_window(res, sl, periods), float(np.max(np.abs(res.e[sl]))))
 
 
-def _resets_in_window(res: SimulationResult, omega: float, periods: int) -> float:
-    """Resets per period in the steady window of a run (its last ``periods`` periods)."""
-    sl, _ = steady_window(res.t.size, res.dt, omega, periods=periods)
-    return np.count_nonzero(res.reset_indices >= sl.start) / periods
+def _resets_in_window(res: SimulationResult, window: slice, periods: int) -> float:
+    """Resets per period in ``window``, the steady window of a run (its last ``periods``
+    periods, :func:`resetlab.signals.steady_window`)."""
+    return np.count_nonzero(res.reset_indices >= window.start) / periods
 
 
 def measure_responses(loops: ResetLoop | DiscreteLoop | Sequence[ResetLoop | DiscreteLoop],
@@ -445,7 +444,8 @@ def _run_sines(dls: list[DiscreteLoop], wc: NDArray, n_settle: NDArray, n_win: N
             if harmonics:
                 out[g] = _harmonics(rr, float(wc[j]), int(m[j]))
             else:
-                out[g, 3] = _resets_in_window(rr, float(wc[j]), int(m[j]))
+                sl, _ = steady_window(rr.t.size, rr.dt, float(wc[j]), periods=int(m[j]))
+                out[g, 3] = _resets_in_window(rr, sl, int(m[j]))
     return out.reshape(len(dls), wc.size, 5)
 
 

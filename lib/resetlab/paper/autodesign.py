@@ -118,6 +118,7 @@ from .cases import (
     case_loop_blocks,
     tracking_controller,
 )
+from .spec import SCHEMA, load_spec
 
 __all__ = [
     "PM_MIN_DEG",
@@ -861,8 +862,6 @@ def design_spec(parameters: Mapping[str, float], k_p: float, name: str,
     TypeError, ValueError
         As :func:`build_loop`.
     """
-    from .spec import SCHEMA, load_spec
-
     p = _check_parameters(parameters)
     t = _tracking(p, _positive(k_p, "k_p"))
     return load_spec({
