@@ -23,10 +23,10 @@ from filelock import FileLock, Timeout
 
 from resetlab.paper.runner import NotebookFailed, run_notebook
 
-#: Longest first (quick runs, measured on the project's 2-core machine), for prebuild: the
-#: others follow in name order.
-LONGEST_FIRST = ("virtual_experiment", "tracking", "scorecard", "toolbox_example",
-                 "multiple_reset", "sensitivity", "open_loop", "design", "plant")
+#: The longer quick runs, longest first (measured on the project's 2-core machine, 2026-12-24),
+#: for prebuild; the others follow in name order. Only the order of the runs depends on it.
+LONGEST_FIRST = ("open_loop", "toolbox_example", "scorecard", "plant", "tracking",
+                 "shaping_filter", "virtual_experiment", "sensitivity")
 
 
 class QuickRunFailed(RuntimeError):
@@ -59,10 +59,6 @@ class QuickBuild:
         for stem in stems:
             self._ensure(stem)
         return self.folder
-
-    def all(self) -> Path:
-        """The folder once every notebook ran."""
-        return self(*self.stems)
 
     def prebuild(self) -> None:
         """Run, longest first, each notebook that no worker has started yet and whose

@@ -102,14 +102,17 @@ def test_quick_design_is_stable_and_consistent(quick, stage):
     rebuilt = build_loop(quick.search_parameters(), quick.k_p, stage)
     w = hz_to_rad(np.geomspace(10.0, 5000.0, 200))
     np.testing.assert_allclose(rebuilt.open_loop(w), quick.loop.open_loop(w), rtol=1e-12)
-    # the bound that stops k_p is named: a predicted margin at its bound (slack under 0.05 deg
-    # / 0.02 dB), or, where the measured margins lowered the gain (make design's confirm =
-    # "margins"), the measured one nearest its bound, which holds
+    # the bound that stops k_p is named, with its slack under 0.05 deg / 0.02 dB: a predicted
+    # margin, or, where the measured margins lowered the gain (make design's confirm =
+    # "margins"; the gain bisected to 0.1 %, a few thousandths of a dB), the measured one
+    # nearest its bound
     sim = quick.simulation
     slack = {"pm": sim.pm_deg - 60.0, "gm": sim.gm_db - 6.0, "s_peak": 6.0 - sim.s_peak_db}
     nearest = min(slack, key=slack.get)
+    within = {"pm": 0.05, "gm": 0.02, "s_peak": 0.02}
     assert (set(quick.binding) & {"pm", "gm", "s_peak"}
-            or (f"measured {nearest}" in quick.binding and slack[nearest] >= 0))
+            or (f"measured {nearest}" in quick.binding
+                and 0 <= slack[nearest] < within[nearest]))
     h = quick.history
     # DE: a population of 3 x 11, once to start and once per generation; then the polish
     assert h.evaluations == 33 * (1 + h.generations) + h.polish_evaluations
@@ -136,13 +139,11 @@ def test_parameters_dict_rebuilds_the_loop(quick, stage):
 
 
 def test_the_map_is_used_and_changes_nothing(made):
-    """DE runs with updating='deferred': every evaluation went through the map (a thread pool
-    here), and the files equal the committed quick design, which `make design` makes
-    serially (DESIGNS_QUICK below)."""
-    design, paths, calls = made
+    """DE runs with updating='deferred': every evaluation of the search and of the
+    constrained baseline went through the map (a thread pool here), and what it wrote is
+    the committed quick design, which `make design` makes serially (the next test)."""
+    design, _, calls = made
     assert calls and sum(calls) > design.history.evaluations  # the constrained baseline too
-    assert [p.read_bytes() for p in paths] == [
-        (DESIGNS_QUICK / p.name).read_bytes() for p in paths]
 
 
 def test_make_design_reproduces_the_committed_quick_files(made):
@@ -174,6 +175,15 @@ def test_the_committed_files_load_to_the_searched_loops(stage):
             for n in (1, 3):
                 assert np.array_equal(a.open_loop(w, n), b.open_loop(w, n))
             assert np.array_equal(a.sensitivity(w, 1), b.sensitivity(w, 1))
+
+
+def test_case7_constrained_refuses_bad_arguments():
+    from resetlab.paper.autodesign import case7_constrained
+
+    with pytest.raises(ValueError, match=r"budget must be one of \['full', 'quick'\]"):
+        case7_constrained(budget="huge")
+    with pytest.raises(TypeError, match="map must be a map-like callable"):
+        case7_constrained(map=3)
 
 
 def test_designs_command_line_refuses_bad_arguments(capsys):

@@ -57,6 +57,19 @@ def test_reset_measurement_counts_two_resets_and_is_homogeneous(loops):
     assert a.max_resets_near(w[0]) == 2.0 and np.isnan(a.max_resets_near(hz_to_rad(50.0)))
 
 
+def test_measured_resets_are_the_measurement_s_counts(loops):
+    """measure_resets runs measure_responses' runs and counts the same resets: Case 4 where it
+    resets six times per period and where it resets twice, the same coherent frequencies."""
+    w = hz_to_rad(np.array([30.0, 80.0, 300.0]))
+    (m,) = ex.measure_responses(loops[4], w, settle=0.1)
+    omega, counts = ex.measure_resets(loops[4], w, settle=0.1)
+    np.testing.assert_array_equal(omega, m.omega)
+    np.testing.assert_array_equal(counts, m.resets_per_period)
+    assert counts.max() > 2 and counts[-1] == 2.0  # multiple resets below 300 Hz, two at it
+    with pytest.raises(TypeError, match="loop must be a ResetLoop"):
+        ex.measure_resets([loops[4]], w)
+
+
 def test_merge_sorts_and_keeps_first(loops):
     a = ex.measure_responses(loops[1], hz_to_rad(np.array([100.0, 300.0])))[0]
     b = ex.measure_responses(loops[1], hz_to_rad(np.array([200.0, 300.0])))[0]

@@ -1444,14 +1444,18 @@ def omega_b_of_cost(cost: float) -> float:
     return float(rad_to_hz(-cost * _OMEGA_NORM)) if cost < 0 else math.nan
 
 
-def _check_call(budget, seed, map_, confirm) -> None:
+def _check_budget_map(budget, map_) -> None:
     if not isinstance(budget, str) or budget not in BUDGETS:
         raise ValueError(f"budget must be one of {sorted(BUDGETS)}; got {describe(budget)}")
-    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
-        raise ValueError(f"seed must be an integer >= 0; got {describe(seed)}")
     if not callable(map_):
         raise TypeError(f"map must be a map-like callable map(function, items); got "
                         f"{describe(map_)}")
+
+
+def _check_call(budget, seed, map_, confirm) -> None:
+    _check_budget_map(budget, map_)
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
+        raise ValueError(f"seed must be an integer >= 0; got {describe(seed)}")
     if confirm not in ("resets", "margins"):
         raise ValueError(f"confirm must be 'resets' or 'margins'; got {describe(confirm)}")
 
@@ -1591,7 +1595,7 @@ def case7_constrained(plant=None, *, budget: str = "full", map: Callable = map
     TypeError, ValueError
         If ``plant``, ``budget`` or ``map`` is not valid.
     """
-    _check_call(budget, 0, map, "resets")
+    _check_budget_map(budget, map)
     plant = _plant(plant)
     damping = case_loop_blocks(7, plant)["damping"]
     p7 = case7_parameters()
