@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import control as ct
+import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import least_squares, minimize
@@ -42,6 +43,7 @@ _BAND_POINTS = 12  # samples of the band on each side
 _CURVATURE_MIN = 1e-6  # d^2 phase / d(ln omega)^2 <= -this at the peak [rad]
 _FEASIBLE = 1e-6  # largest scaled constraint residual of a feasible design
 _ORDER_MAX = 8
+_STEP = math.sqrt(np.finfo(float).eps)  # SLSQP's finite-difference step
 
 
 # -- shaping filter ---------------------------------------------------------------------------
@@ -107,22 +109,97 @@ def _polynomial(w1: NDArray, wq: NDArray, zq: NDArray) -> NDArray[np.float64]:
     return p
 
 
-def _phase(v: NDArray, w1: NDArray, wq: NDArray, zq: NDArray
-           ) -> tuple[NDArray, NDArray, NDArray]:
-    """Phase of the product of sections at ``x = j v`` [rad], continuous from ``v = 0``, and
-    its first and second derivatives in ``ln v``."""
-    u = v[:, None] / w1[None, :]  # angle of 1 + j u
-    ph = np.arctan(u).sum(axis=1)
-    d1 = (u / (1 + u**2)).sum(axis=1)
-    d2 = (u * (1 - u**2) / (1 + u**2) ** 2).sum(axis=1)
-    u, z = v[:, None] / wq[None, :], zq[None, :]  # angle of 1 - u^2 + 2 j zeta u, in (0, pi)
-    den = (1 - u**2) ** 2 + 4 * z**2 * u**2
-    num = 2 * z * u * (1 + u**2)
-    ph = ph + np.arctan2(2 * z * u, 1 - u**2).sum(axis=1)
-    d1 = d1 + (num / den).sum(axis=1)
-    d2 = d2 + ((2 * z * u * (1 + 3 * u**2) * den
-                - num * (-4 * u**2 * (1 - u**2) + 8 * z**2 * u**2)) / den**2).sum(axis=1)
-    return ph, d1, d2
+# compiled on first use (and cached on disk): importing the library compiles nothing
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def _half(theta, first, order, v, poly, ph, d1, d2):  # pragma: no cover - compiled
+    """One polynomial of the sections in ``theta[first:first + order]`` (see :func:`_split`):
+    its ascending coefficients into ``poly`` (``order + 1``), and the phase of its value at
+    ``x = j v`` [rad], continuous from ``v = 0``, and that phase's first and second
+    derivatives in ``ln v``, added into ``ph``, ``d1`` and ``d2`` (one per ``v``)."""
+    poly[:] = 0.0
+    poly[0] = 1.0
+    deg = 0
+    j = first
+    if order % 2:  # the first-order section 1 + x/w
+        w = math.exp(theta[j])
+        j += 1
+        c = 1.0 / w
+        for k in range(deg + 1, 0, -1):
+            poly[k] += c * poly[k - 1]
+        deg += 1
+        for i in range(v.size):
+            u = v[i] / w
+            ph[i] += math.atan(u)
+            d1[i] += u / (1.0 + u * u)
+            d2[i] += u * (1.0 - u * u) / (1.0 + u * u) ** 2
+    for _ in range(order // 2):  # the second-order sections 1 + 2 zeta x/w + x^2/w^2
+        w = math.exp(theta[j])
+        z = math.exp(theta[j + 1])
+        j += 2
+        c1 = 2.0 * z / w
+        c2 = 1.0 / (w * w)
+        for k in range(deg + 2, 1, -1):
+            poly[k] += c1 * poly[k - 1] + c2 * poly[k - 2]
+        poly[1] += c1 * poly[0]
+        deg += 2
+        for i in range(v.size):
+            u = v[i] / w
+            uu = u * u
+            den = (1.0 - uu) ** 2 + 4.0 * z * z * uu
+            num = 2.0 * z * u * (1.0 + uu)
+            ph[i] += math.atan2(2.0 * z * u, 1.0 - uu)  # angle of 1 - u^2 + 2 j zeta u
+            d1[i] += num / den
+            d2[i] += (2.0 * z * u * (1.0 + 3.0 * uu) * den
+                      - num * (-4.0 * uu * (1.0 - uu) + 8.0 * z * z * uu)) / den ** 2
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def _shaping_values(theta, order, v, k_inf, phase_max, out):  # pragma: no cover - compiled
+    """The values of :class:`_ShapingProblem` at ``theta`` into ``out``: the phase at the
+    peak, then the equalities (``Eq_1..Eq_p``, ``ln(a_p/(b_p k_inf))``, the slope at the
+    peak), then the inequalities (``phase_max - phase``, the peak minus the phase on the
+    band, ``-curvature - _CURVATURE_MIN``)."""
+    n = v.size
+    a = np.empty(order + 1)
+    b = np.empty(order + 1)
+    pa = np.zeros((3, n))
+    pb = np.zeros((3, n))
+    _half(theta, 0, order, v, a, pa[0], pa[1], pa[2])
+    _half(theta, order, order, v, b, pb[0], pb[1], pb[2])
+    c = np.zeros(2 * order + 1)  # A(x) B(-x), and the magnitudes of the products it adds
+    size = np.zeros(2 * order + 1)
+    for k in range(order + 1):
+        for m in range(order + 1):
+            bm = b[m] if m % 2 == 0 else -b[m]
+            c[k + m] += a[k] * bm
+            size[k + m] += abs(a[k]) * abs(b[m])
+    peak = pa[0, 0] - pb[0, 0]
+    out[0] = peak
+    for m in range(order):
+        out[1 + m] = (c[2 * m] + c[2 * m + 1]) / (size[2 * m] + size[2 * m + 1])
+    out[1 + order] = math.log(a[order] / b[order] / k_inf)
+    out[2 + order] = pa[1, 0] - pb[1, 0]
+    out[3 + order] = phase_max - peak
+    for i in range(1, n):
+        out[3 + order + i] = peak - (pa[0, i] - pb[0, i])
+    out[3 + order + n] = -(pa[2, 0] - pb[2, 0]) - _CURVATURE_MIN
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def _shaping_jacobian(theta, hi, step, order, v, k_inf, phase_max, f0,
+                      jac):  # pragma: no cover - compiled
+    """Forward differences of :func:`_shaping_values` at ``theta`` (values ``f0``) into
+    ``jac`` (one column per coordinate), each step ``step`` or, where that would pass the
+    upper bound ``hi``, ``-step``: SLSQP's own finite differences."""
+    x = theta.copy()
+    f = np.empty(f0.size)
+    for i in range(theta.size):
+        x[i] = theta[i] + (step if theta[i] + step <= hi[i] else -step)
+        _shaping_values(x, order, v, k_inf, phase_max, f)
+        dx = x[i] - theta[i]
+        for r in range(f0.size):
+            jac[r, i] = (f[r] - f0[r]) / dx
+        x[i] = theta[i]
 
 
 def _eq_residuals(a: NDArray, b: NDArray) -> NDArray[np.float64]:
@@ -176,7 +253,8 @@ class _ShapingProblem:
     Coordinates ``theta``: A's sections then B's (see :func:`_split`). :meth:`evaluate`
     gives the phase at the peak, the equalities (``Eq_1..Eq_p``, ``ln(a_p/(b_p k_inf))``, the
     slope at the peak) and the inequalities (``>= 0`` when met: ``phase_max - phase``, the
-    peak minus the phase on the band, ``-curvature - _CURVATURE_MIN``), remembered for the
+    peak minus the phase on the band, ``-curvature - _CURVATURE_MIN``), and :meth:`jacobian`
+    their forward differences, both compiled (:func:`_shaping_values`) and remembered for the
     last points (SLSQP asks for the objective and both constraint sets at the same points).
     """
 
@@ -186,35 +264,57 @@ class _ShapingProblem:
         self.zeta_min = zeta_min
         side = np.geomspace(10.0 ** (-_BAND_DECADES), 1.0, _BAND_POINTS + 1)[:-1]
         self.v = v_peak * np.concatenate([[1.0], side, 1.0 / side[::-1]])
-        self._memo: dict[bytes, tuple] = {}
+        self.size = 4 + order + self.v.size  # the phase, p + 2 equalities, the inequalities
+        self._values: dict[bytes, tuple] = {}
+        self._jacobians: dict[bytes, NDArray] = {}
 
     def polynomials(self, theta: NDArray) -> tuple[NDArray, NDArray]:
         return (_polynomial(*_split(theta[:self.order], self.order)),
                 _polynomial(*_split(theta[self.order:], self.order)))
 
-    def evaluate(self, theta: NDArray) -> tuple[float, NDArray, NDArray]:
-        key = np.asarray(theta, dtype=float).tobytes()
-        if key not in self._memo:
-            if len(self._memo) > 64:
-                self._memo.clear()
-            self._memo[key] = self._compute(np.asarray(theta, dtype=float))
-        return self._memo[key]
+    def _vector(self, theta: NDArray) -> tuple[bytes, NDArray]:
+        x = np.ascontiguousarray(theta, dtype=float)
+        return x.tobytes(), x
 
-    def _compute(self, theta: NDArray) -> tuple[float, NDArray, NDArray]:
-        a, b = self.polynomials(theta)
-        pa = _phase(self.v, *_split(theta[:self.order], self.order))
-        pb = _phase(self.v, *_split(theta[self.order:], self.order))
-        ph, slope, curv = (x - y for x, y in zip(pa, pb, strict=True))
-        eq = np.concatenate([_eq_residuals(a, b), [math.log(a[-1] / b[-1] / self.k_inf),
-                                                   slope[0]]])
-        ineq = np.concatenate([[self.phase_max - ph[0]], ph[0] - ph[1:],
-                               [-curv[0] - _CURVATURE_MIN]])
-        return float(ph[0]), eq, ineq
+    def _split_values(self, f: NDArray) -> tuple:
+        p = self.order
+        return f[0], f[1:p + 3], f[p + 3:]
+
+    def evaluate(self, theta: NDArray) -> tuple[float, NDArray, NDArray]:
+        key, x = self._vector(theta)
+        if key not in self._values:
+            if len(self._values) > 64:
+                self._values.clear()
+            f = np.empty(self.size)
+            _shaping_values(x, self.order, self.v, self.k_inf, self.phase_max, f)
+            ph, eq, ineq = self._split_values(f)
+            self._values[key] = (float(ph), eq, ineq)
+        return self._values[key]
+
+    def jacobian(self, theta: NDArray) -> tuple[NDArray, NDArray, NDArray]:
+        """Gradient of the phase at the peak and Jacobians of the equalities and inequalities,
+        by forward differences of step ``sqrt(eps)`` (SLSQP's), backward at the upper bound."""
+        key, x = self._vector(theta)
+        if key not in self._jacobians:
+            if len(self._jacobians) > 64:
+                self._jacobians.clear()
+            ph, eq, ineq = self.evaluate(x)
+            jac = np.empty((self.size, x.size))
+            _shaping_jacobian(x, self.bounds()[1], _STEP, self.order, self.v, self.k_inf,
+                              self.phase_max, np.concatenate([[ph], eq, ineq]), jac)
+            self._jacobians[key] = jac
+        return self._split_values(self._jacobians[key])
 
     def violations(self, theta: NDArray) -> NDArray[np.float64]:
         """Equality errors and inequality violations (0 where met) [-, rad]."""
         _, eq, ineq = self.evaluate(theta)
         return np.concatenate([eq, np.minimum(ineq, 0.0)])
+
+    def violations_jacobian(self, theta: NDArray) -> NDArray[np.float64]:
+        """Jacobian of :meth:`violations` (an inequality's rows zero where it holds)."""
+        _, eq, ineq = self.evaluate(theta)
+        _, d_eq, d_ineq = self.jacobian(theta)
+        return np.vstack([d_eq, np.where((ineq < 0.0)[:, None], d_ineq, 0.0)])
 
     def worst(self, theta: NDArray) -> float:
         """The largest scaled residual at ``theta`` (inf if it cannot be evaluated)."""
@@ -247,12 +347,13 @@ class _ShapingProblem:
         return lo, hi
 
 
-def _slsqp(fun: Callable, problem: _ShapingProblem, theta0: NDArray, constraints: list,
-           on_iterate: Callable | None = None) -> tuple[NDArray, bool]:
-    """SLSQP on ``fun`` within the bounds; ``on_iterate(x)`` sees every iterate."""
+def _slsqp(fun: Callable, grad: Callable, problem: _ShapingProblem, theta0: NDArray,
+           constraints: list, on_iterate: Callable | None = None) -> tuple[NDArray, bool]:
+    """SLSQP on ``fun`` (gradient ``grad``) within the bounds; ``on_iterate(x)`` sees every
+    iterate."""
     lo, hi = problem.bounds()
     with np.errstate(all="ignore"):  # trial points far out may overflow; they are rejected
-        sol = minimize(fun, np.clip(theta0, lo, hi), method="SLSQP",
+        sol = minimize(fun, np.clip(theta0, lo, hi), jac=grad, method="SLSQP",
                        bounds=list(zip(lo, hi, strict=True)), constraints=constraints,
                        options={"maxiter": 200, "ftol": 1e-12}, callback=on_iterate)
     return np.clip(sol.x, lo, hi), bool(sol.success)
@@ -269,8 +370,8 @@ def _solve(problem: _ShapingProblem, theta0: NDArray) -> NDArray | None:
     """
     lo, hi = problem.bounds()
     with np.errstate(all="ignore"):
-        near = least_squares(problem.violations, np.clip(theta0, lo, hi), bounds=(lo, hi),
-                             max_nfev=200)
+        near = least_squares(problem.violations, np.clip(theta0, lo, hi),
+                             jac=problem.violations_jacobian, bounds=(lo, hi), max_nfev=200)
     best: list = [None, -math.inf]
 
     def keep(x) -> None:
@@ -278,9 +379,12 @@ def _solve(problem: _ShapingProblem, theta0: NDArray) -> NDArray | None:
         if problem.worst(x) < _FEASIBLE and problem.evaluate(x)[0] > best[1]:
             best[:] = [x.copy(), problem.evaluate(x)[0]]
 
-    end, _ = _slsqp(lambda t: -problem.evaluate(t)[0], problem, near.x,
-                    [{"type": "eq", "fun": lambda t: problem.evaluate(t)[1]},
-                     {"type": "ineq", "fun": lambda t: problem.evaluate(t)[2]}], keep)
+    end, _ = _slsqp(lambda t: -problem.evaluate(t)[0], lambda t: -problem.jacobian(t)[0],
+                    problem, near.x,
+                    [{"type": "eq", "fun": lambda t: problem.evaluate(t)[1],
+                      "jac": lambda t: problem.jacobian(t)[1]},
+                     {"type": "ineq", "fun": lambda t: problem.evaluate(t)[2],
+                      "jac": lambda t: problem.jacobian(t)[2]}], keep)
     return end if problem.worst(end) < _FEASIBLE else best[0]
 
 
@@ -293,8 +397,13 @@ def _nearest(problem: _ShapingProblem, theta0: NDArray) -> tuple[NDArray, bool]:
         r = problem.violations(t)
         return float(np.sum(r[p + 1:] ** 2))
 
-    return _slsqp(violation, problem, theta0,
-                  [{"type": "eq", "fun": lambda t: problem.evaluate(t)[1][:p + 1]}])
+    def gradient(t) -> NDArray:
+        r = problem.violations(t)
+        return 2.0 * r[p + 1:] @ problem.violations_jacobian(t)[p + 1:]
+
+    return _slsqp(violation, gradient, problem, theta0,
+                  [{"type": "eq", "fun": lambda t: problem.evaluate(t)[1][:p + 1],
+                    "jac": lambda t: problem.jacobian(t)[1][:p + 1]}])
 
 
 def _check_shaping_args(k_inf, omega_r, order, omega_peak, phase_max, starts, seed,
