@@ -1,5 +1,8 @@
 """Calibration of the plant against Table VI."""
 
+import dataclasses
+
+import control as ct
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
@@ -7,6 +10,8 @@ from numpy.testing import assert_allclose
 from resetlab.paper import calibrate_plant, load_stage
 from resetlab.paper import calibration as cal
 from resetlab.paper import results as ex
+from resetlab.paper.cases import F_FIRST_RESONANCE_HZ, NRC_N
+from resetlab.units import hz_to_rad
 
 
 @pytest.fixture(scope="module")
@@ -25,6 +30,31 @@ def test_stored_plant_meets_table_vi(stored):
     misses = {k for k, ok in zip(targets, within, strict=True) if not ok}
     assert misses <= set(cal.EXCLUDED_CELLS)
     assert cal.inner_loop_min_damping(stored) >= cal.MIN_INNER_DAMPING - 1e-4
+
+
+@pytest.mark.parametrize("delay_s", [0.0, None])
+def test_inner_loop_poles_are_python_control_s_feedback(stored, delay_s):
+    """The fit's closed-loop state matrix against python-control's feedback of the plant's
+    realisation and the NRC filter: the same poles (to 1e-9 of the largest), for the stored
+    plant, a delay-free one and plants drawn across the bounds (some inner loops unstable)."""
+    rng = np.random.default_rng(3)
+    plants = [stored] + [cal._plant(cal._LOWER + (cal._UPPER - cal._LOWER) * rng.uniform(size=11))
+                         for _ in range(6)]
+    w_a = NRC_N * hz_to_rad(F_FIRST_RESONANCE_HZ)
+    signs = set()
+    for plant in plants:
+        if delay_s is not None:
+            plant = dataclasses.replace(plant, delay=delay_s)
+        c_d = ct.ss(ct.tf([1.0 / plant.gain, -w_a / plant.gain], [1.0, w_a]))
+        ref = ct.feedback(plant.realisation(8), c_d).poles()
+        got = cal.inner_loop_poles(plant, 8)
+        assert got.size == ref.size
+        scale = np.abs(ref).max()
+        assert max(np.abs(ref - p).min() for p in got) <= 1e-9 * scale
+        assert max(np.abs(got - p).min() for p in ref) <= 1e-9 * scale
+        signs.add(cal.inner_loop_min_damping(plant) > 0)
+    # with the delay, stable and unstable inner loops are both checked; without, all are stable
+    assert signs == ({True} if delay_s == 0.0 else {True, False})
 
 
 def test_excluded_cells_are_the_known_deviations():

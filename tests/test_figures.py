@@ -1,6 +1,7 @@
 """Figures: every function of resetlab.paper.figures on small data, the generic helpers of
 resetlab.plotting, and the notebooks' figure rules (figures shown inline, each followed by text)."""
 
+import base64
 import json
 from types import SimpleNamespace
 
@@ -269,17 +270,20 @@ def test_notebook_figures_come_from_the_library_and_are_explained(path):
 @pytest.mark.notebook
 def test_executed_notebook_shows_its_figures_inline(quick_build):
     """Each figure cell of an executed notebook (the session's quick run) holds exactly one
-    image/png output."""
+    image/png output, and that image is the PNG file the cell saved (save_figure shows the
+    file under the inline backend instead of letting the backend draw the figure again)."""
     build = quick_build("shaping_filter")
     executed = build / "notebooks" / "shaping_filter.ipynb"
     nb = nbformat.read(executed, as_version=4)
     cells = _figure_cells(nb)
-    images = {i: sum("image/png" in o.get("data", {}) for o in c.get("outputs", []))
+    images = {i: [base64.b64decode(o["data"]["image/png"]) for o in c.get("outputs", [])
+                  if "image/png" in o.get("data", {})]
               for i, c in enumerate(nb.cells) if c.cell_type == "code"}
-    assert [i for i, n in images.items() if n] == cells
-    assert all(images[i] == 1 for i in cells)
-    saved = sorted(p.name for p in (build / "figures").glob("shaping_filter_*.png"))
+    assert [i for i, shown in images.items() if shown] == cells
+    assert all(len(images[i]) == 1 for i in cells)
+    saved = sorted((build / "figures").glob("shaping_filter_*.png"))
     assert len(saved) == len(cells)
+    assert sorted(images[i][0] for i in cells) == sorted(p.read_bytes() for p in saved)
     assert json.loads(executed.read_text())["metadata"]["kernelspec"]["name"] == "python3"
 
 

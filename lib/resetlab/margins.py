@@ -265,13 +265,14 @@ def loop_margins(omega: ArrayLike, L: ArrayLike | Response, T: ArrayLike | Respo
     else:
         pm = _wrap(np.pi + float(np.interp(np.log(wb), x, ph)))
     wpc, gm = np.nan, np.inf
+    mag_db = None if callable(L) else mag_to_db(lv)
     for x0, k in _phase_brackets(x, ph):
         if callable(L):  # Im L = 0 in the bracket, |L| there
             at = _refine(lambda v: np.sin(np.angle(L(v))), w, k, 0.0)
             g = 1.0 / abs(complex(L(np.array([at]))[0]))
         else:
             at = float(np.exp(x0))
-            g = float(db_to_mag(-np.interp(x0, x, mag_to_db(lv))))
+            g = float(db_to_mag(-np.interp(x0, x, mag_db)))
         if at > wb and g < gm:
             wpc, gm = at, g
     wc = None if T is None else bandwidth(w, T, band_db)

@@ -1,16 +1,19 @@
 """Generic figures: Bode axes in Hz/dB/deg, measured points, bands, heat maps, saving.
 
 The only core module that imports matplotlib. It forces no backend and never
-closes a figure it did not create and was not asked to close: a notebook
-shows the figure inline after :func:`save_figure` has written it. The paper
+closes a figure it did not create and was not asked to close, but one: in a
+Jupyter kernel, :func:`save_figure` shows the figure as the PNG it wrote and
+closes it, which spares the inline backend drawing it once more. The paper
 suite's figures, in the paper's colours, are in the suite's ``figures`` module.
 """
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
+import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 from numpy.typing import ArrayLike
@@ -22,6 +25,8 @@ __all__ = ["bode_axes", "magnitude_axes", "heatmap", "plot_bode", "plot_measured
 
 #: The light-blue shade of bands.
 LIGHT_BLUE = (0.85, 0.92, 1.0)
+#: Jupyter's inline backend, by matplotlib's name for it and by its module.
+_INLINE_BACKENDS = ("inline", "module://matplotlib_inline.backend_inline")
 
 
 def bode_axes(title: str | None = None, figsize=(6.4, 5.2)):
@@ -177,9 +182,12 @@ def save_figure(fig, out_dir: str | Path, stem: str, name: str,
                 formats: Sequence[str] = ("png", "pdf"), close: bool = False) -> list[Path]:
     """Save ``fig`` as ``<out_dir>/figures/<stem>_<name>.<fmt>`` for each format.
 
-    PNG at 150 dpi for screens, PDF (vector) for print. The figure stays open
-    (a notebook shows it inline) unless ``close`` is True. Each file is written
-    to a temporary name and renamed, so an interrupted save leaves no half file.
+    PNG at 150 dpi for screens, PDF (vector) for print. Each file is written to a
+    temporary name and renamed, so an interrupted save leaves no half file. The figure
+    stays open unless ``close`` is True, with one exception: under Jupyter's inline
+    backend, with a PNG among ``formats``, the cell shows the PNG just written (at the
+    figure's size on screen) and the figure is closed, as the backend would otherwise draw
+    it once more, at the cost of a third save, only to show it.
 
     Returns
     -------
@@ -198,6 +206,12 @@ def save_figure(fig, out_dir: str | Path, stem: str, name: str,
         fig.savefig(tmp, dpi=150, format=fmt, metadata=meta)
         tmp.replace(p)
         paths.append(p)
+    png = [p for p in paths if p.suffix == ".png"]
+    ipython = sys.modules.get("IPython.display")  # loaded by the inline backend
+    if not close and png and ipython and matplotlib.get_backend() in _INLINE_BACKENDS:
+        ipython.display(ipython.Image(data=png[0].read_bytes(), format="png",
+                                      width=round(fig.get_figwidth() * fig.dpi)))
+        close = True
     if close:
         plt.close(fig)
     return paths

@@ -76,6 +76,7 @@ __all__ = [
     "case5_contradiction",
     "parameter_sensitivity",
     "inner_loop_min_damping",
+    "inner_loop_poles",
 ]
 
 #: Free parameters: (name, lower, upper); fitted as natural logs.
@@ -244,11 +245,61 @@ def inner_loop_min_damping(plant: ModalPlant, pade_order: int = 8) -> float:
 
     Negative means the inner loop is unstable. The delay enters by a Pade approximation.
     """
-    w_a = NRC_N * hz_to_rad(F_FIRST_RESONANCE_HZ)
-    c_d = ct.ss(ct.tf([1.0 / plant.gain, -w_a / plant.gain], [1.0, w_a]))
-    poles = ct.feedback(plant.realisation(pade_order), c_d).poles()
+    poles = inner_loop_poles(plant, pade_order)
     poles = poles[np.argsort(np.abs(poles))][1:]
     return float(np.min(-poles.real / np.abs(poles)))
+
+
+def inner_loop_poles(plant: ModalPlant, pade_order: int = 8) -> NDArray[np.complex128]:
+    """Poles of the NRC inner loop ``G/(1 + G C_d)``, the delay by its Pade approximation.
+
+    The closed loop's state matrix is assembled from the modal plant's own realisation (a
+    second-order block per mode, the lag, the Pade filter in companion form) and the NRC's
+    first-order state, about 30 times faster than python-control's ``feedback`` of
+    :meth:`ModalPlant.realisation` (the same poles; the fit evaluates them at every step).
+    """
+    w_a = NRC_N * hz_to_rad(F_FIRST_RESONANCE_HZ)
+    # G without its delay: modal blocks (states x, x'), their sum into the lag, gain K
+    n_m = 2 * len(plant.modes)
+    a_g = np.zeros((n_m + 1, n_m + 1))
+    b_g = np.zeros(n_m + 1)
+    for i, m in enumerate(plant.modes):
+        a_g[2 * i, 2 * i + 1] = 1.0
+        a_g[2 * i + 1, 2 * i:2 * i + 2] = (-m.omega**2, -2.0 * m.zeta * m.omega)
+        b_g[2 * i + 1] = 1.0
+        a_g[n_m, 2 * i] = plant.omega_lag * m.residue * m.omega**2
+    a_g[n_m, n_m] = -plant.omega_lag
+    c_g = np.zeros(n_m + 1)
+    c_g[n_m] = plant.gain
+    # the delay's Pade filter u -> v: companion form of num/den
+    if plant.delay > 0:
+        num, den = (np.asarray(c, dtype=float) for c in ct.pade(plant.delay, pade_order))
+        num, den = num / den[0], den / den[0]
+        num = np.concatenate([np.zeros(den.size - num.size), num])
+        n_p = den.size - 1
+        a_p = np.zeros((n_p, n_p))
+        a_p[0] = -den[1:]
+        a_p[1:, :-1] = np.eye(n_p - 1)
+        b_p = np.zeros(n_p)
+        b_p[0] = 1.0
+        c_p, d_p = num[1:] - num[0] * den[1:], num[0]
+    else:
+        a_p, b_p, c_p, d_p = np.zeros((0, 0)), np.zeros(0), np.zeros(0), 1.0
+    # C_d = (s - w_a)/(K (s + w_a)) = (1 - 2 w_a/(s + w_a))/K on y = c_g x_g; u = -C_d y
+    n_p, n_g = a_p.shape[0], a_g.shape[0]
+    a = np.zeros((n_p + n_g + 1, n_p + n_g + 1))
+    d_c, c_c = 1.0 / plant.gain, -2.0 * w_a / plant.gain
+    u_g, u_c = -d_c * c_g, -c_c  # u = u_g . x_g + u_c x_c
+    p, g, c = slice(0, n_p), slice(n_p, n_p + n_g), n_p + n_g
+    a[p, p] = a_p
+    a[p, g] = np.outer(b_p, u_g)
+    a[p, c] = b_p * u_c
+    a[g, p] = np.outer(b_g, c_p)  # v = c_p x_p + d_p u
+    a[g, g] = a_g + d_p * np.outer(b_g, u_g)
+    a[g, c] = d_p * b_g * u_c
+    a[c, g] = c_g
+    a[c, c] = -w_a
+    return np.linalg.eigvals(a)
 
 
 def _prior_residuals(x: NDArray) -> NDArray:
