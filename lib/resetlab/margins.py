@@ -281,7 +281,12 @@ def loop_margins(omega: ArrayLike, L: ArrayLike | Response, T: ArrayLike | Respo
 
 def _wrap(angle: float) -> float:
     """``angle`` wrapped into ``(-pi, pi]`` [rad]."""
-    return float(np.pi - np.mod(np.pi - angle, 2.0 * np.pi))
+    return float(_wrapped(angle))
+
+
+def _wrapped(angle: ArrayLike) -> NDArray[np.float64]:
+    """Each angle of ``angle`` wrapped into ``(-pi, pi]`` [rad]."""
+    return np.pi - np.mod(np.pi - np.asarray(angle, dtype=float), 2.0 * np.pi)
 
 
 def bandwidth(omega: ArrayLike, T: ArrayLike | Response, band_db: float = 3.0) -> float:
@@ -402,21 +407,27 @@ def max_admissible_gain(omega: NDArray, L: NDArray, pm_min: float, gm_min: float
     lm_pc = np.interp(pcs, x, lm) if pcs.size else pcs
     tail_max = np.maximum.accumulate(lm[::-1])[::-1]  # max of log|L| from each sample on
 
-    def admissible(c: float) -> bool:
-        d = lm + np.log(c)
-        down = np.flatnonzero((d[:-1] >= 0) & (d[1:] < 0))
-        if down.size == 0:
-            return False
-        i = int(down[0])
-        xb = x[i] - d[i] * (x[i + 1] - x[i]) / (d[i + 1] - d[i])
-        if tail_max[i + 1] + np.log(c) >= 0:  # a second 0 dB crossing above omega_b
-            return False
-        above = pcs > xb
-        gm = np.exp(-(lm_pc[above].max() + np.log(c))) if np.any(above) else np.inf  # smallest
-        return bool(_wrap(np.pi + np.interp(xb, x, ph)) >= pm_min and gm >= gm_min)
+    def admissible(c: NDArray) -> NDArray[np.bool_]:
+        """Whether each gain of ``c`` is admissible (one row of samples per gain)."""
+        log_c = np.log(c)
+        d = lm[None, :] + log_c[:, None]
+        falls = (d[:, :-1] >= 0) & (d[:, 1:] < 0)
+        crosses = falls.any(axis=1)
+        i = np.argmax(falls, axis=1)  # the first 0 dB crossing downwards (where there is one)
+        r = np.arange(c.size)
+        with np.errstate(all="ignore"):  # rows without a crossing are discarded by `crosses`
+            xb = x[i] - d[r, i] * (x[i + 1] - x[i]) / (d[r, i + 1] - d[r, i])
+        once = tail_max[i + 1] + log_c < 0  # no second 0 dB crossing above omega_b
+        above = pcs[None, :] > xb[:, None]
+        with np.errstate(over="ignore"):
+            gm = np.where(above.any(axis=1), np.exp(-(np.where(above, lm_pc[None, :], -np.inf)
+                                                       .max(axis=1, initial=-np.inf) + log_c)),
+                          np.inf)  # the smallest gain margin above omega_b
+        pm = _wrapped(np.pi + np.interp(xb, x, ph))
+        return crosses & once & (pm >= pm_min) & (gm >= gm_min)
 
     scan = np.geomspace(1.0 / c_max, c_max, 161)  # 12 % steps
-    ok = np.flatnonzero([admissible(c) for c in scan])
+    ok = np.flatnonzero(admissible(scan))
     if ok.size == 0:
         return 0.0
     i = int(ok[-1])
@@ -425,7 +436,7 @@ def max_admissible_gain(omega: NDArray, L: NDArray, pm_min: float, gm_min: float
     lo, hi = scan[i], scan[i + 1]
     for _ in range(60):
         mid = np.sqrt(lo * hi)
-        lo, hi = (mid, hi) if admissible(mid) else (lo, mid)
+        lo, hi = (mid, hi) if admissible(np.array([mid]))[0] else (lo, mid)
         if hi / lo < 1 + 1e-9:
             break
     return float(lo)
