@@ -23,7 +23,14 @@ STEMS := $(basename $(notdir $(wildcard $(ROOT)/notebooks/*.ipynb)))
 # apart and not counted in the report's summary (the report shows the scorecard on its own).
 EXAMPLE_STEMS := toolbox_example design scorecard
 PAPER_STEMS := $(filter-out $(EXAMPLE_STEMS),$(STEMS))
-EXECUTED := $(foreach s,$(STEMS),$(BUILD)/notebooks/$(s).ipynb)
+# make starts them in this order, as its two slots free. A target whose prerequisites are still
+# running when make reaches it waits until make has gone through the whole list once, so
+# scorecard (the longest, after five others) comes after its prerequisites and two long
+# notebooks that run while they finish; a notebook not named here follows in name order.
+FIRST := open_loop tracking closed_loop design multiple_reset plant toolbox_example scorecard \
+  virtual_experiment sensitivity shaping_filter
+EXECUTED := $(foreach s,$(filter $(STEMS),$(FIRST)) $(filter-out $(FIRST),$(STEMS)),\
+  $(BUILD)/notebooks/$(s).ipynb)
 # What a notebook reads of the library: every module but the report and the comparison CLI,
 # which run after the notebooks and read their outputs.
 LIB := $(filter-out %/paper/report.py %/paper/compare.py,$(wildcard $(ROOT)/lib/resetlab/*.py \

@@ -11,7 +11,8 @@ with a pure delay, or measured frequency-response data (for the analysis; a
 fitted model of it for the simulation).
 
 The reproduction suite of the paper this library grew from is the
-subpackage :mod:`resetlab.paper` (imported on first use of ``resetlab.paper``).
+subpackage :mod:`resetlab.paper`. Every submodule and name is imported on first use
+(:mod:`resetlab._lazy`): ``import resetlab`` loads nothing until it is used.
 
 Examples
 --------
@@ -23,86 +24,11 @@ Examples
 15.0
 """
 
-from importlib import import_module
-
-from . import (
-    design,
-    experiment,
-    frf,
-    hysteresis,
-    lti,
-    margins,
-    noise,
-    plant,
-    reliability,
-    signals,
-    sim,
-    stability,
-    sweep,
-    units,
-)
-from .cglp import CgLp, cglp_omega_r, design_cglp
-from .design import (
-    ShapingDesign,
-    TunedLoop,
-    design_shaping_max_phase,
-    shaping_constraints,
-    tune_loop,
-)
-from .experiment import (
-    AmplitudeNoiseCalibration,
-    MeasuredResponse,
-    calibrate_amplitude_noise,
-    measure_resets,
-    measure_responses,
-    tracking_rms,
-    tracking_run,
-)
-from .frf import PlantFit, as_frd, estimate_delay, fit_plant, load_frf, save_frf
-from .hosidf import hosidf, trigger_phase
-from .hysteresis import MajorLoop, PrandtlIshlinskii
-from .loop import DualLoop, PseudoSensitivity, ResetLoop, UnstableLoopError
-from .lti import (
-    FractionalLeadLag,
-    RationalFit,
-    evaluate,
-    fit_rational,
-    fractional_lead_lag,
-    lead_lag,
-    lowpass,
-    notch,
-    nrc,
-    nrc_gain,
-    pi_controller,
-    shaping_filter,
-)
-from .margins import LoopMargins, loop_margins, max_admissible_gain
-from .noise import NoiseSpectrum, noise_from_psd
-from .plant import DelayedPlant, ModalPlant, Mode, load_plant, save_plant
-from .reliability import TriggerReliability, trigger_reliability
-from .reset import ResetElement, clegg, gfore, pfore
-from .signals import (
-    harmonic,
-    mean_resets_per_period,
-    resets_per_period,
-    sine_reference,
-    triangle_reference,
-)
-from .sim import (
-    DiscreteLoop,
-    SimulationDivergedError,
-    SimulationResult,
-    discretise,
-    simulate,
-    simulate_many,
-    simulate_reset_element,
-)
-from .stability import ResetStability, reset_stability, theta_n
-from .sweep import SweepError, item_seeds, monte_carlo_plants, plant_grid
+from ._lazy import attach
 
 __version__ = "0.2.0"
 
-__all__ = [
+_SUBMODULES = (
     "design",
     "experiment",
     "frf",
@@ -117,87 +43,67 @@ __all__ = [
     "stability",
     "sweep",
     "units",
-    "CgLp",
-    "cglp_omega_r",
-    "design_cglp",
-    "ShapingDesign",
-    "TunedLoop",
-    "design_shaping_max_phase",
-    "shaping_constraints",
-    "tune_loop",
-    "AmplitudeNoiseCalibration",
-    "MeasuredResponse",
-    "calibrate_amplitude_noise",
-    "measure_resets",
-    "measure_responses",
-    "tracking_rms",
-    "tracking_run",
-    "PlantFit",
-    "as_frd",
-    "estimate_delay",
-    "fit_plant",
-    "load_frf",
-    "save_frf",
-    "hosidf",
-    "trigger_phase",
-    "MajorLoop",
-    "PrandtlIshlinskii",
-    "DualLoop",
-    "PseudoSensitivity",
-    "ResetLoop",
-    "UnstableLoopError",
-    "FractionalLeadLag",
-    "RationalFit",
-    "evaluate",
-    "fit_rational",
-    "fractional_lead_lag",
-    "lead_lag",
-    "lowpass",
-    "notch",
-    "nrc",
-    "nrc_gain",
-    "pi_controller",
-    "shaping_filter",
-    "LoopMargins",
-    "loop_margins",
-    "max_admissible_gain",
-    "NoiseSpectrum",
-    "noise_from_psd",
-    "DelayedPlant",
-    "ModalPlant",
-    "Mode",
-    "load_plant",
-    "save_plant",
-    "ResetElement",
-    "clegg",
-    "gfore",
-    "pfore",
-    "TriggerReliability",
-    "trigger_reliability",
-    "ResetStability",
-    "reset_stability",
-    "theta_n",
-    "SweepError",
-    "item_seeds",
-    "monte_carlo_plants",
-    "plant_grid",
-    "harmonic",
-    "mean_resets_per_period",
-    "resets_per_period",
-    "sine_reference",
-    "triangle_reference",
-    "DiscreteLoop",
-    "SimulationDivergedError",
-    "SimulationResult",
-    "discretise",
-    "simulate",
-    "simulate_many",
-    "simulate_reset_element",
-]
-
-
-def __getattr__(name: str):
-    """``resetlab.paper`` is imported on first access (the core never imports it)."""
-    if name == "paper":
-        return import_module(".paper", __name__)
-    raise AttributeError(f"module 'resetlab' has no attribute {name!r}")
+    "paper",  # the suite: never imported by the core, so not in __all__
+)
+_EXPORTS = {
+    "cglp": ("CgLp", "cglp_omega_r", "design_cglp"),
+    "design": (
+        "ShapingDesign",
+        "TunedLoop",
+        "design_shaping_max_phase",
+        "shaping_constraints",
+        "tune_loop",
+    ),
+    "experiment": (
+        "AmplitudeNoiseCalibration",
+        "MeasuredResponse",
+        "calibrate_amplitude_noise",
+        "measure_resets",
+        "measure_responses",
+        "tracking_rms",
+        "tracking_run",
+    ),
+    "frf": ("PlantFit", "as_frd", "estimate_delay", "fit_plant", "load_frf", "save_frf"),
+    "hosidf": ("hosidf", "trigger_phase"),
+    "hysteresis": ("MajorLoop", "PrandtlIshlinskii"),
+    "loop": ("DualLoop", "PseudoSensitivity", "ResetLoop", "UnstableLoopError"),
+    "lti": (
+        "FractionalLeadLag",
+        "RationalFit",
+        "evaluate",
+        "fit_rational",
+        "fractional_lead_lag",
+        "lead_lag",
+        "lowpass",
+        "notch",
+        "nrc",
+        "nrc_gain",
+        "pi_controller",
+        "shaping_filter",
+    ),
+    "margins": ("LoopMargins", "loop_margins", "max_admissible_gain"),
+    "noise": ("NoiseSpectrum", "noise_from_psd"),
+    "plant": ("DelayedPlant", "ModalPlant", "Mode", "load_plant", "save_plant"),
+    "reliability": ("TriggerReliability", "trigger_reliability"),
+    "reset": ("ResetElement", "clegg", "gfore", "pfore"),
+    "signals": (
+        "harmonic",
+        "mean_resets_per_period",
+        "resets_per_period",
+        "sine_reference",
+        "triangle_reference",
+    ),
+    "sim": (
+        "DiscreteLoop",
+        "SimulationDivergedError",
+        "SimulationResult",
+        "discretise",
+        "simulate",
+        "simulate_many",
+        "simulate_reset_element",
+    ),
+    "stability": ("ResetStability", "reset_stability", "theta_n"),
+    "sweep": ("SweepError", "item_seeds", "monte_carlo_plants", "plant_grid"),
+}
+__getattr__, __dir__, __all__ = attach(__name__, _SUBMODULES, _EXPORTS)
+__all__.remove("paper")

@@ -14,56 +14,37 @@ module imports this package). It holds the paper's data and procedures:
 - :mod:`~resetlab.paper.figures`: one function per paper figure, in the paper's colours;
 - :mod:`~resetlab.paper.spec`: controllers as JSON files (the seven cases ship as such);
 - :mod:`~resetlab.paper.scorecard`: a controller's measures beside the paper's seven cases
-  (imported on use: ``python -m resetlab.paper.scorecard`` is its command line).
+  (``python -m resetlab.paper.scorecard`` is its command line).
+
+Every submodule and name is imported on first use (:mod:`resetlab._lazy`), so the runner
+and the comparison command line start without the analysis modules.
 """
 
-from . import calibration, cases, claims, results, spec, tuning
-from .calibration import calibrate_plant
-from .cases import (
-    CASES,
-    SAMPLE_TIME,
-    case_cglp,
-    case_loop_blocks,
-    case_shaping,
-    case_spec,
-    paper_case,
-    tracking_controller,
-)
-from .spec import (
-    ControllerSpec,
-    SpecError,
-    SpecTypeError,
-    load_spec,
-    paper_spec,
-    save_spec,
-    spec_of_case,
-)
-from .stage import load_stage
-from .tuning import tune_case
+from .._lazy import attach
 
-__all__ = [
-    "calibration",
-    "cases",
-    "claims",
-    "results",
-    "spec",
-    "tuning",
-    "calibrate_plant",
-    "CASES",
-    "SAMPLE_TIME",
-    "case_cglp",
-    "case_loop_blocks",
-    "case_shaping",
-    "case_spec",
-    "paper_case",
-    "tracking_controller",
-    "load_stage",
-    "tune_case",
-    "ControllerSpec",
-    "SpecError",
-    "SpecTypeError",
-    "load_spec",
-    "paper_spec",
-    "save_spec",
-    "spec_of_case",
-]
+_SUBMODULES = ("calibration", "cases", "claims", "results", "spec", "tuning")
+_EXPORTS = {
+    "calibration": ("calibrate_plant",),
+    "cases": (
+        "CASES",
+        "SAMPLE_TIME",
+        "case_cglp",
+        "case_loop_blocks",
+        "case_shaping",
+        "case_spec",
+        "paper_case",
+        "tracking_controller",
+    ),
+    "spec": (
+        "ControllerSpec",
+        "SpecError",
+        "SpecTypeError",
+        "load_spec",
+        "paper_spec",
+        "save_spec",
+        "spec_of_case",
+    ),
+    "stage": ("load_stage",),
+    "tuning": ("tune_case",),
+}
+__getattr__, __dir__, __all__ = attach(__name__, _SUBMODULES, _EXPORTS)
