@@ -1170,13 +1170,19 @@ def math_to_html(rendered: str) -> str:
 
 # -- the report -----------------------------------------------------------------------------------
 
-def _export_notebook(path: Path, target: Path, back: str, title: str) -> None:
+def _exporter() -> Any:
+    """nbconvert's HTML exporter with the report's notebook template; one serves every
+    notebook of a report (each new one compiles the templates again, about 0.4 s)."""
     from nbconvert import HTMLExporter
 
     exporter = HTMLExporter(template_name="resetlab_notebook",
                             extra_template_basedirs=[str(templates_dir())],
                             embed_images=True)
     exporter.register_filter("resetlab_math", math_to_html)
+    return exporter
+
+
+def _export_notebook(exporter: Any, path: Path, target: Path, back: str, title: str) -> None:
     body, _ = exporter.from_filename(str(path), resources={"resetlab": {"back": back,
                                                                          "title": title}})
     target.write_text(body, encoding="utf-8")
@@ -1431,16 +1437,17 @@ def build_report(build: Path | str | None = None, out: Path | str | None = None,
                 src = build / "figures" / f"{name}.{ext}"
                 if src.is_file():
                     shutil.copyfile(src, partial / "figures" / src.name)
+        exporter = _exporter()
         for stem in stems:
             art = next((a.anchor for a in ARTEFACTS
                         if any(stem in g.stems for g in a.grids)
                         or any(_stem_of_figure(f.name, stems) == stem for f in a.figures)), "")
-            _export_notebook(build / "notebooks" / f"{stem}.ipynb",
+            _export_notebook(exporter, build / "notebooks" / f"{stem}.ipynb",
                              partial / "notebooks" / f"{stem}.html",
                              f"../index.html#{art}" if art else "../index.html",
                              f"{stem}: executed notebook")
         for stem in BEYOND_STEMS:
-            _export_notebook(build / "notebooks" / f"{stem}.ipynb",
+            _export_notebook(exporter, build / "notebooks" / f"{stem}.ipynb",
                              partial / "notebooks" / f"{stem}.html",
                              f"../index.html#{BEYOND_ANCHOR}",
                              f"{stem}: executed notebook (beyond the paper)")
