@@ -528,6 +528,10 @@ def test_formulas_of_the_notebooks_become_html():
     assert rp.tex_to_html(r"180^\circ + \angle L_1") == "180° + ∠ L<sub>1</sub>"
     assert rp.math_to_html("<p>$e^{-s\\tau}$ and <code>$x$</code></p>") == \
         '<p><span class="math">e<sup>\u2212s\u03c4</sup></span> and <code>$x$</code></p>'
+    # a heading's id repeats its text, formula included: the attribute stays as it is (a
+    # span inside it would end the attribute and print the rest of the id as the heading)
+    assert rp.math_to_html('<h3 id="term-$C_L$-fit">The term $C_L$</h3>') == \
+        '<h3 id="term-$C_L$-fit">The term <span class="math">C<sub>L</sub></span></h3>'
 
 
 def test_near_identical_reasons_merge_into_one():

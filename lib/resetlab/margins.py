@@ -343,6 +343,10 @@ def bandwidth(omega: ArrayLike, T: ArrayLike | Response, band_db: float = 3.0) -
     return float(min(found))
 
 
+#: Samples of ``log|c L|`` that :func:`max_admissible_gain` holds at once (gains times grid).
+_SCAN_ELEMENTS = 100_000
+
+
 def max_admissible_gain(omega: NDArray, L: NDArray, pm_min: float, gm_min: float,
                         c_max: float = 100.0) -> float:
     """Largest factor ``c`` such that ``c L`` keeps ``PM >= pm_min`` [rad] and ``GM >= gm_min``.
@@ -427,7 +431,9 @@ def max_admissible_gain(omega: NDArray, L: NDArray, pm_min: float, gm_min: float
         return crosses & once & (pm >= pm_min) & (gm >= gm_min)
 
     scan = np.geomspace(1.0 / c_max, c_max, 161)  # 12 % steps
-    ok = np.flatnonzero(admissible(scan))
+    rows = max(1, _SCAN_ELEMENTS // lm.size)  # gains per pass, so the arrays stay in cache
+    ok = np.flatnonzero(np.concatenate([admissible(scan[i:i + rows])
+                                        for i in range(0, scan.size, rows)]))
     if ok.size == 0:
         return 0.0
     i = int(ok[-1])

@@ -1143,17 +1143,21 @@ def tex_to_html(tex: str) -> str:
     return "".join(out)
 
 
-_CODE_OR_MATH = re.compile(r"(<code\b.*?</code>|<pre\b.*?</pre>)|\$\$(.+?)\$\$"
+# code, preformatted text and every tag (a heading's id attribute repeats its text, formulas
+# included) are kept; the formulas of the text between tags are converted
+_CODE_OR_MATH = re.compile(r"(<code\b.*?</code>|<pre\b.*?</pre>|<[^<>]*>)|\$\$(.+?)\$\$"
                            r"|(?<![\\$])\$([^$\n]+?)\$", re.S)
 
 
 def math_to_html(rendered: str) -> str:
     """Rendered markdown (HTML) with its ``$...$`` and ``$$...$$`` formulas as HTML spans;
-    code spans and blocks are left as they are. nbconvert's markdown filter keeps formulas as
+    code spans and blocks, and the tags' attributes, are left as they are. nbconvert's markdown filter keeps formulas as
     TeX for MathJax, which the rendered notebooks do not load.
 
     >>> math_to_html("<p>gain $k_p$, <code>$x$</code></p>")
     '<p>gain <span class="math">k<sub>p</sub></span>, <code>$x$</code></p>'
+    >>> math_to_html('<h3 id="term-$C_L$">term $C_L$</h3>')
+    '<h3 id="term-$C_L$">term <span class="math">C<sub>L</sub></span></h3>'
     """
     import html
 
