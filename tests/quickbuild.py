@@ -25,8 +25,8 @@ from resetlab.paper.runner import NotebookFailed, run_notebook
 
 #: The longer quick runs, longest first (measured on the project's 2-core machine, 2026-12-24),
 #: for prebuild; the others follow in name order. Only the order of the runs depends on it.
-LONGEST_FIRST = ("open_loop", "toolbox_example", "scorecard", "plant", "tracking",
-                 "shaping_filter", "virtual_experiment", "sensitivity")
+LONGEST_FIRST = ("open_loop", "scorecard", "plant", "tracking", "toolbox_example",
+                 "virtual_experiment", "shaping_filter", "sensitivity")
 
 
 class QuickRunFailed(RuntimeError):

@@ -1,6 +1,5 @@
 """Linear blocks: the paper's forms and the fractional fit."""
 
-import control as ct
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
@@ -89,20 +88,3 @@ def test_deprecated_frequency_response_warns_and_works():
     with pytest.warns(DeprecationWarning, match="use resetlab.lti.evaluate"):
         got = rl.lti.frequency_response(sys, w)
     assert_allclose(got, rl.evaluate(sys, w), rtol=0)  # the same function
-
-
-def test_evaluate_is_python_control_s_call_bit_for_bit():
-    """evaluate's own path for a SISO transfer function (no MIMO wrapping) gives exactly
-    python-control's TransferFunction(s), on grids of any shape, continuous and discrete."""
-    rng = np.random.default_rng(0)
-    for i in range(60):
-        n = int(rng.integers(0, 6))
-        d = int(rng.integers(max(n, 1), 8))
-        tf = ct.tf(rng.normal(size=n + 1), np.concatenate([[1.0], rng.uniform(0.1, 10.0, d)]),
-                   None if i % 4 else 1e-3)
-        w = np.geomspace(0.01, 1e3, int(rng.integers(1, 40)))
-        if i % 3 == 0:
-            w = w[:, None]
-        got = rl.lti.evaluate(tf, w)
-        assert got.shape == w.shape
-        assert np.array_equal(got, np.asarray(tf(1j * w.ravel())).reshape(w.shape))

@@ -43,7 +43,6 @@ _SUBMODULES = (
     "stability",
     "sweep",
     "units",
-    "paper",  # the suite: never imported by the core, so not in __all__
 )
 _EXPORTS = {
     "cglp": ("CgLp", "cglp_omega_r", "design_cglp"),
@@ -105,5 +104,5 @@ _EXPORTS = {
     "stability": ("ResetStability", "reset_stability", "theta_n"),
     "sweep": ("SweepError", "item_seeds", "monte_carlo_plants", "plant_grid"),
 }
-__getattr__, __dir__, __all__ = attach(__name__, _SUBMODULES, _EXPORTS)
-__all__.remove("paper")
+# resetlab.paper, the suite, is reachable but not in __all__: the core never imports it
+__getattr__, __dir__, __all__ = attach(__name__, _SUBMODULES, _EXPORTS, unlisted=("paper",))

@@ -22,7 +22,8 @@ from collections.abc import Callable, Mapping, Sequence
 __all__ = ["attach"]
 
 
-def attach(package: str, submodules: Sequence[str], exports: Mapping[str, Sequence[str]]
+def attach(package: str, submodules: Sequence[str], exports: Mapping[str, Sequence[str]],
+           unlisted: Sequence[str] = ()
            ) -> tuple[Callable[[str], object], Callable[[], list[str]], list[str]]:
     """Make the package ``package`` load its ``submodules`` and ``exports`` on first access.
 
@@ -31,9 +32,12 @@ def attach(package: str, submodules: Sequence[str], exports: Mapping[str, Sequen
     package : str
         The package's ``__name__``.
     submodules : sequence of str
-        Submodules reachable as attributes (``resetlab.margins``).
+        Submodules reachable as attributes (``resetlab.margins``), listed in ``__all__``.
     exports : mapping
         ``submodule -> names`` it re-exports (``"margins": ("loop_margins", ...)``).
+    unlisted : sequence of str
+        Submodules reachable as attributes but left out of ``__all__`` (``resetlab.paper``,
+        which ``from resetlab import *`` must not load).
 
     Returns
     -------
@@ -43,11 +47,12 @@ def attach(package: str, submodules: Sequence[str], exports: Mapping[str, Sequen
     """
     module = sys.modules[package]
     source = {name: sub for sub, names in exports.items() for name in names}
+    reachable = (*submodules, *unlisted)
 
     def __getattr__(name: str) -> object:
         if name in source:
             value = getattr(importlib.import_module(f".{source[name]}", package), name)
-        elif name in submodules:
+        elif name in reachable:
             value = importlib.import_module(f".{name}", package)
         else:
             raise AttributeError(f"module {package!r} has no attribute {name!r}")
@@ -55,7 +60,7 @@ def attach(package: str, submodules: Sequence[str], exports: Mapping[str, Sequen
         return value
 
     def __dir__() -> list[str]:
-        return sorted(set(module.__dict__) | set(source) | set(submodules))
+        return sorted(set(module.__dict__) | set(source) | set(reachable))
 
     class _Package(types.ModuleType):
         def __setattr__(self, name: str, value: object) -> None:

@@ -90,67 +90,75 @@ class ShapingDesign:
     residuals: dict[str, float] = field(default_factory=dict)
 
 
-def _split(theta: NDArray, order: int) -> tuple[NDArray, NDArray, NDArray]:
-    """Natural frequencies of the first-order section (none or one), and natural frequencies
-    and damping ratios of the second-order sections, of one polynomial from its log
-    coordinates ``[ln w_1], ln w_q, ln zeta_q, ...`` (an odd order has one first-order
-    section)."""
-    q = np.reshape(theta[order % 2:], (-1, 2))
-    return np.exp(theta[:order % 2]), np.exp(q[:, 0]), np.exp(q[:, 1])
-
-
-def _polynomial(w1: NDArray, wq: NDArray, zq: NDArray) -> NDArray[np.float64]:
-    """Ascending coefficients of the product of ``1 + x/w`` and ``1 + 2 zeta x/w + x^2/w^2``."""
-    p = np.ones(1)
-    for w in w1:
-        p = np.convolve(p, [1.0, 1.0 / w])
-    for w, z in zip(wq, zq, strict=True):
-        p = np.convolve(p, [1.0, 2.0 * z / w, 1.0 / w**2])
-    return p
-
-
 # compiled on first use (and cached on disk): importing the library compiles nothing
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _half(theta, first, order, v, poly, ph, d1, d2):  # pragma: no cover - compiled
-    """One polynomial of the sections in ``theta[first:first + order]`` (see :func:`_split`):
-    its ascending coefficients into ``poly`` (``order + 1``), and the phase of its value at
-    ``x = j v`` [rad], continuous from ``v = 0``, and that phase's first and second
-    derivatives in ``ln v``, added into ``ph``, ``d1`` and ``d2`` (one per ``v``)."""
+def _sections_polynomial(theta, first, order, poly):  # pragma: no cover - compiled
+    """Ascending coefficients (``order + 1``, into ``poly``) of the product of the sections
+    whose log coordinates are ``theta[first:first + order]``: ``[ln w_1], ln w_q, ln zeta_q,
+    ...``, the first-order section ``1 + x/w_1`` (an odd order has one), then the second-order
+    sections ``1 + 2 zeta_q x/w_q + x^2/w_q^2``."""
     poly[:] = 0.0
     poly[0] = 1.0
     deg = 0
     j = first
-    if order % 2:  # the first-order section 1 + x/w
+    if order % 2:
+        c = 1.0 / math.exp(theta[j])
+        j += 1
+        poly[1] += c * poly[0]
+        deg = 1
+    for _ in range(order // 2):
+        w = math.exp(theta[j])
+        c1 = 2.0 * math.exp(theta[j + 1]) / w
+        c2 = 1.0 / (w * w)
+        j += 2
+        for k in range(deg + 2, 1, -1):
+            poly[k] += c1 * poly[k - 1] + c2 * poly[k - 2]
+        poly[1] += c1 * poly[0]
+        deg += 2
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def _sections_phase(theta, first, order, v, ph, d1, d2):  # pragma: no cover - compiled
+    """The phase of the product of the sections of :func:`_sections_polynomial` at ``x = j v``
+    [rad], continuous from ``v = 0``, and its first and second derivatives in ``ln v``, added
+    into ``ph``, ``d1`` and ``d2`` (one per ``v``)."""
+    j = first
+    if order % 2:  # angle of 1 + j u
         w = math.exp(theta[j])
         j += 1
-        c = 1.0 / w
-        for k in range(deg + 1, 0, -1):
-            poly[k] += c * poly[k - 1]
-        deg += 1
         for i in range(v.size):
             u = v[i] / w
             ph[i] += math.atan(u)
             d1[i] += u / (1.0 + u * u)
             d2[i] += u * (1.0 - u * u) / (1.0 + u * u) ** 2
-    for _ in range(order // 2):  # the second-order sections 1 + 2 zeta x/w + x^2/w^2
+    for _ in range(order // 2):  # angle of 1 - u^2 + 2 j zeta u, in (0, pi)
         w = math.exp(theta[j])
         z = math.exp(theta[j + 1])
         j += 2
-        c1 = 2.0 * z / w
-        c2 = 1.0 / (w * w)
-        for k in range(deg + 2, 1, -1):
-            poly[k] += c1 * poly[k - 1] + c2 * poly[k - 2]
-        poly[1] += c1 * poly[0]
-        deg += 2
         for i in range(v.size):
             u = v[i] / w
             uu = u * u
             den = (1.0 - uu) ** 2 + 4.0 * z * z * uu
             num = 2.0 * z * u * (1.0 + uu)
-            ph[i] += math.atan2(2.0 * z * u, 1.0 - uu)  # angle of 1 - u^2 + 2 j zeta u
+            ph[i] += math.atan2(2.0 * z * u, 1.0 - uu)
             d1[i] += num / den
             d2[i] += (2.0 * z * u * (1.0 + 3.0 * uu) * den
                       - num * (-4.0 * uu * (1.0 - uu) + 8.0 * z * z * uu)) / den ** 2
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def _eq_residuals(a, b, out):  # pragma: no cover - compiled
+    """``Eq_m`` on ``A(x) B(-x)`` into ``out`` (``m = 1..p``), each over the magnitudes of the
+    products it adds (``a`` and ``b`` ascending, of one degree ``p``)."""
+    order = a.size - 1
+    c = np.zeros(2 * order + 1)  # c_j = sum_{k+l=j} a_k b_l (-1)^l
+    size = np.zeros(2 * order + 1)
+    for k in range(order + 1):
+        for m in range(order + 1):
+            c[k + m] += a[k] * (b[m] if m % 2 == 0 else -b[m])
+            size[k + m] += abs(a[k]) * abs(b[m])
+    for m in range(order):
+        out[m] = (c[2 * m] + c[2 * m + 1]) / (size[2 * m] + size[2 * m + 1])
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
@@ -162,21 +170,15 @@ def _shaping_values(theta, order, v, k_inf, phase_max, out):  # pragma: no cover
     n = v.size
     a = np.empty(order + 1)
     b = np.empty(order + 1)
+    _sections_polynomial(theta, 0, order, a)
+    _sections_polynomial(theta, order, order, b)
     pa = np.zeros((3, n))
     pb = np.zeros((3, n))
-    _half(theta, 0, order, v, a, pa[0], pa[1], pa[2])
-    _half(theta, order, order, v, b, pb[0], pb[1], pb[2])
-    c = np.zeros(2 * order + 1)  # A(x) B(-x), and the magnitudes of the products it adds
-    size = np.zeros(2 * order + 1)
-    for k in range(order + 1):
-        for m in range(order + 1):
-            bm = b[m] if m % 2 == 0 else -b[m]
-            c[k + m] += a[k] * bm
-            size[k + m] += abs(a[k]) * abs(b[m])
+    _sections_phase(theta, 0, order, v, pa[0], pa[1], pa[2])
+    _sections_phase(theta, order, order, v, pb[0], pb[1], pb[2])
     peak = pa[0, 0] - pb[0, 0]
     out[0] = peak
-    for m in range(order):
-        out[1 + m] = (c[2 * m] + c[2 * m + 1]) / (size[2 * m] + size[2 * m + 1])
+    _eq_residuals(a, b, out[1:1 + order])
     out[1 + order] = math.log(a[order] / b[order] / k_inf)
     out[2 + order] = pa[1, 0] - pb[1, 0]
     out[3 + order] = phase_max - peak
@@ -200,13 +202,6 @@ def _shaping_jacobian(theta, hi, step, order, v, k_inf, phase_max, f0,
         for r in range(f0.size):
             jac[r, i] = (f[r] - f0[r]) / dx
         x[i] = theta[i]
-
-
-def _eq_residuals(a: NDArray, b: NDArray) -> NDArray[np.float64]:
-    """``Eq_m`` on ``A(x) B(-x)``, each over the magnitudes of the products it adds."""
-    c = np.convolve(a, b * (-1.0) ** np.arange(b.size))  # c_j = sum_{k+l=j} a_k b_l (-1)^l
-    size = np.convolve(np.abs(a), np.abs(b))
-    return (c[0:-1:2] + c[1::2]) / (size[0:-1:2] + size[1::2])
 
 
 def shaping_constraints(a: ArrayLike, b: ArrayLike) -> NDArray[np.float64]:
@@ -244,17 +239,20 @@ def shaping_constraints(a: ArrayLike, b: ArrayLike) -> NDArray[np.float64]:
     if a.ndim != 1 or a.shape != b.shape or a.size < 2 or not np.all(np.isfinite(a + b)):
         raise ValueError(f"a and b must be finite 1-D coefficient arrays of one length >= 2; "
                          f"got {describe(a)} and {describe(b)}")
-    return _eq_residuals(a, b)
+    out = np.empty(a.size - 1)
+    _eq_residuals(np.ascontiguousarray(a), np.ascontiguousarray(b), out)
+    return out
 
 
 class _ShapingProblem:
     """The optimisation of :func:`design_shaping_max_phase` in ``x = s/omega_r`` units.
 
-    Coordinates ``theta``: A's sections then B's (see :func:`_split`). :meth:`evaluate`
-    gives the phase at the peak, the equalities (``Eq_1..Eq_p``, ``ln(a_p/(b_p k_inf))``, the
-    slope at the peak) and the inequalities (``>= 0`` when met: ``phase_max - phase``, the
-    peak minus the phase on the band, ``-curvature - _CURVATURE_MIN``), and :meth:`jacobian`
-    their forward differences, both compiled (:func:`_shaping_values`) and remembered for the
+    Coordinates ``theta``: A's sections then B's (see :func:`_sections_polynomial`).
+    :meth:`evaluate` gives the phase at the peak, the equalities (``Eq_1..Eq_p``,
+    ``ln(a_p/(b_p k_inf))``, the slope at the peak) and the inequalities (``>= 0`` when met:
+    ``phase_max - phase``, the peak minus the phase on the band, ``-curvature -
+    _CURVATURE_MIN``), and :meth:`jacobian` their forward differences, both compiled
+    (:func:`_shaping_values`) and remembered for the
     last points (SLSQP asks for the objective and both constraint sets at the same points).
     """
 
@@ -265,31 +263,36 @@ class _ShapingProblem:
         side = np.geomspace(10.0 ** (-_BAND_DECADES), 1.0, _BAND_POINTS + 1)[:-1]
         self.v = v_peak * np.concatenate([[1.0], side, 1.0 / side[::-1]])
         self.size = 4 + order + self.v.size  # the phase, p + 2 equalities, the inequalities
-        self._values: dict[bytes, tuple] = {}
+        self._values: dict[bytes, NDArray] = {}
         self._jacobians: dict[bytes, NDArray] = {}
 
     def polynomials(self, theta: NDArray) -> tuple[NDArray, NDArray]:
-        return (_polynomial(*_split(theta[:self.order], self.order)),
-                _polynomial(*_split(theta[self.order:], self.order)))
+        x = np.ascontiguousarray(theta, dtype=float)
+        a, b = np.empty(self.order + 1), np.empty(self.order + 1)
+        _sections_polynomial(x, 0, self.order, a)
+        _sections_polynomial(x, self.order, self.order, b)
+        return a, b
 
     def _vector(self, theta: NDArray) -> tuple[bytes, NDArray]:
         x = np.ascontiguousarray(theta, dtype=float)
         return x.tobytes(), x
+
+    def _values_at(self, key: bytes, x: NDArray) -> NDArray:
+        if key not in self._values:
+            if len(self._values) > 64:
+                self._values.clear()
+            f = np.empty(self.size)
+            _shaping_values(x, self.order, self.v, self.k_inf, self.phase_max, f)
+            self._values[key] = f
+        return self._values[key]
 
     def _split_values(self, f: NDArray) -> tuple:
         p = self.order
         return f[0], f[1:p + 3], f[p + 3:]
 
     def evaluate(self, theta: NDArray) -> tuple[float, NDArray, NDArray]:
-        key, x = self._vector(theta)
-        if key not in self._values:
-            if len(self._values) > 64:
-                self._values.clear()
-            f = np.empty(self.size)
-            _shaping_values(x, self.order, self.v, self.k_inf, self.phase_max, f)
-            ph, eq, ineq = self._split_values(f)
-            self._values[key] = (float(ph), eq, ineq)
-        return self._values[key]
+        ph, eq, ineq = self._split_values(self._values_at(*self._vector(theta)))
+        return float(ph), eq, ineq
 
     def jacobian(self, theta: NDArray) -> tuple[NDArray, NDArray, NDArray]:
         """Gradient of the phase at the peak and Jacobians of the equalities and inequalities,
@@ -298,10 +301,9 @@ class _ShapingProblem:
         if key not in self._jacobians:
             if len(self._jacobians) > 64:
                 self._jacobians.clear()
-            ph, eq, ineq = self.evaluate(x)
             jac = np.empty((self.size, x.size))
             _shaping_jacobian(x, self.bounds()[1], _STEP, self.order, self.v, self.k_inf,
-                              self.phase_max, np.concatenate([[ph], eq, ineq]), jac)
+                              self.phase_max, self._values_at(key, x), jac)
             self._jacobians[key] = jac
         return self._split_values(self._jacobians[key])
 

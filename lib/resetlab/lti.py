@@ -78,13 +78,6 @@ def evaluate(sys: object, omega: ArrayLike) -> NDArray[np.complex128]:
     w = as_frequencies(omega)
     if isinstance(sys, ct.FrequencyResponseData):
         return frd_response(sys, w)
-    if isinstance(sys, ct.TransferFunction) and sys.issiso():
-        # python-control's own formula (TransferFunction.horner) without its MIMO wrapping,
-        # which costs ten times the evaluation at the few points of a root search
-        s = (1j * w).reshape(-1)
-        with np.errstate(all="warn"):
-            out = np.polyval(sys.num_array[0, 0], s) / np.polyval(sys.den_array[0, 0], s)
-        return out.reshape(w.shape)
     if callable(sys):  # python-control LTI objects and plant objects alike
         return np.asarray(sys(1j * w), dtype=complex).reshape(w.shape)
     raise TypeError(f"sys must be a python-control LTI or callable; got {type(sys).__name__}")

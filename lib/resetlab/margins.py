@@ -423,10 +423,9 @@ def max_admissible_gain(omega: NDArray, L: NDArray, pm_min: float, gm_min: float
             xb = x[i] - d[r, i] * (x[i + 1] - x[i]) / (d[r, i + 1] - d[r, i])
         once = tail_max[i + 1] + log_c < 0  # no second 0 dB crossing above omega_b
         above = pcs[None, :] > xb[:, None]
-        with np.errstate(over="ignore"):
-            gm = np.where(above.any(axis=1), np.exp(-(np.where(above, lm_pc[None, :], -np.inf)
-                                                       .max(axis=1, initial=-np.inf) + log_c)),
-                          np.inf)  # the smallest gain margin above omega_b
+        with np.errstate(over="ignore"):  # the smallest gain margin above omega_b (inf: none)
+            gm = np.exp(-(np.where(above, lm_pc[None, :], -np.inf).max(axis=1, initial=-np.inf)
+                          + log_c))
         pm = _wrapped(np.pi + np.interp(xb, x, ph))
         return crosses & once & (pm >= pm_min) & (gm >= gm_min)
 

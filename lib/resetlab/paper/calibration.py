@@ -255,8 +255,9 @@ def inner_loop_poles(plant: ModalPlant, pade_order: int = 8) -> NDArray[np.compl
 
     The closed loop's state matrix is assembled from the modal plant's own realisation (a
     second-order block per mode, the lag, the Pade filter in companion form) and the NRC's
-    first-order state, about 30 times faster than python-control's ``feedback`` of
-    :meth:`ModalPlant.realisation` (the same poles; the fit evaluates them at every step).
+    first-order state: the poles of python-control's ``feedback`` of
+    :meth:`ModalPlant.realisation`, an order of magnitude faster, as the fit evaluates them at
+    every step (``make bench`` measures the ratio).
     """
     w_a = NRC_N * hz_to_rad(F_FIRST_RESONANCE_HZ)
     # G without its delay: modal blocks (states x, x'), their sum into the lag, gain K

@@ -1151,8 +1151,9 @@ _CODE_OR_MATH = re.compile(r"(<code\b.*?</code>|<pre\b.*?</pre>|<[^<>]*>)|\$\$(.
 
 def math_to_html(rendered: str) -> str:
     """Rendered markdown (HTML) with its ``$...$`` and ``$$...$$`` formulas as HTML spans;
-    code spans and blocks, and the tags' attributes, are left as they are. nbconvert's markdown filter keeps formulas as
-    TeX for MathJax, which the rendered notebooks do not load.
+    code spans and blocks, and the tags' attributes, are left as they are. nbconvert's
+    markdown filter keeps formulas as TeX for MathJax, which the rendered notebooks do not
+    load.
 
     >>> math_to_html("<p>gain $k_p$, <code>$x$</code></p>")
     '<p>gain <span class="math">k<sub>p</sub></span>, <code>$x$</code></p>'
@@ -1176,7 +1177,7 @@ def math_to_html(rendered: str) -> str:
 
 def _exporter() -> Any:
     """nbconvert's HTML exporter with the report's notebook template; one serves every
-    notebook of a report (each new one compiles the templates again, about 0.4 s)."""
+    notebook of a report (each new one would compile the templates again)."""
     from nbconvert import HTMLExporter
 
     exporter = HTMLExporter(template_name="resetlab_notebook",
