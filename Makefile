@@ -25,10 +25,10 @@ EXAMPLE_STEMS := toolbox_example design scorecard
 PAPER_STEMS := $(filter-out $(EXAMPLE_STEMS),$(STEMS))
 # make starts them in this order, as its two slots free. A target whose prerequisites are still
 # running when make reaches it waits until make has gone through the whole list once, so
-# scorecard (the longest, after five others) comes after its prerequisites and two long
-# notebooks that run while they finish; a notebook not named here follows in name order.
-FIRST := open_loop tracking closed_loop design multiple_reset plant toolbox_example scorecard \
-  virtual_experiment sensitivity shaping_filter
+# scorecard (the longest, after design) comes after a notebook that outlasts design, and
+# sensitivity after open_loop; a notebook not named here follows in name order.
+FIRST := design plant toolbox_example scorecard open_loop tracking virtual_experiment \
+  multiple_reset sensitivity shaping_filter closed_loop
 EXECUTED := $(foreach s,$(filter $(STEMS),$(FIRST)) $(filter-out $(FIRST),$(STEMS)),\
   $(BUILD)/notebooks/$(s).ipynb)
 # What a notebook reads of the library: every module but the report and the comparison CLI,
@@ -72,12 +72,9 @@ $(BUILD)/notebooks/sensitivity.ipynb: $(BUILD)/notebooks/open_loop.ipynb
 # calibration, which reads expected/tracking.csv.
 $(BUILD)/notebooks/design.ipynb: $(ROOT)/expected/tracking.csv $(DESIGN_FILES)
 
-# scorecard scores Case 8 (design's results/design_case8.json) with the same calibration, and
-# checks its cards of Cases 1-7 against the results of the notebooks that compute the same
-# measures, and Case 8's against design's results/design.csv.
-$(BUILD)/notebooks/scorecard.ipynb: $(ROOT)/expected/tracking.csv $(BUILD)/notebooks/design.ipynb \
-  $(BUILD)/notebooks/open_loop.ipynb $(BUILD)/notebooks/closed_loop.ipynb \
-  $(BUILD)/notebooks/tracking.ipynb $(BUILD)/notebooks/multiple_reset.ipynb
+# scorecard scores Case 8 (design's results/design_case8.json) beside Cases 1-7 and checks
+# Case 8's card against design's results/design.csv.
+$(BUILD)/notebooks/scorecard.ipynb: $(BUILD)/notebooks/design.ipynb
 
 # `make nb-<stem>` rebuilds one notebook (and what it makes) if it is out of date.
 nb-%: $(BUILD)/notebooks/%.ipynb ;

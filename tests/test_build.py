@@ -167,20 +167,17 @@ def test_each_notebook_reads_only_its_declared_inputs():
     makefile = (ROOT / "Makefile").read_text()
     assert "$(ROOT)/notebooks/%.ipynb $(ROOT)/expected/%.csv $(LIB)" in makefile
     # the cross-notebook inputs: sensitivity reads open_loop's tuned controllers; scorecard
-    # scores design's Case 8 and compares with the results of the notebooks it measures as
+    # scores design's Case 8 and compares with design's results
     assert "$(BUILD)/notebooks/sensitivity.ipynb: $(BUILD)/notebooks/open_loop.ipynb" in makefile
 
 
 def test_the_scorecard_stamp_follows_what_it_reads(notebook_prerequisites):
-    """The scorecard notebook reads design's Case 8 and results, and the results of open_loop,
-    closed_loop, tracking and multiple_reset (resetlab.paper.scorecard.AGREEMENT_SOURCES),
-    all from its output folder: each executed notebook is a prerequisite of its stamp."""
-    from resetlab.paper.scorecard import AGREEMENT_SOURCES
-
-    assert set(notebook_prerequisites["scorecard"]) == {"design", *AGREEMENT_SOURCES}
+    """The scorecard notebook reads design's Case 8 and results (and no other notebook's) from
+    its output folder: design's executed notebook is the one prerequisite of its stamp."""
+    assert set(notebook_prerequisites["scorecard"]) == {"design"}
     nb = nbformat.read(ROOT / "notebooks" / "scorecard.ipynb", as_version=4)
     code = "\n".join(c.source for c in nb.cells if c.cell_type == "code")
-    for call in ("check_inputs(", "agreement_rows(", "default_spec_rows(", "resolve_spec("):
+    for call in ("default_spec_rows(", "resolve_spec("):
         assert call in code
 
 
@@ -217,8 +214,8 @@ def test_editing_an_input_makes_its_notebook_out_of_date(tmp_path):
         return set(re.findall(r"resetlab\.paper\.runner (\w+)", out))
 
     assert stale("expected/cglp_hosidf.csv") == {"cglp_hosidf"}
-    assert stale("expected/open_loop.csv") == {"open_loop", "sensitivity", "scorecard"}
-    assert stale("notebooks/tracking.ipynb") == {"tracking", "scorecard"}
+    assert stale("expected/open_loop.csv") == {"open_loop", "sensitivity"}
+    assert stale("notebooks/tracking.ipynb") == {"tracking"}
     assert stale("notebooks/design.ipynb") == {"design", "scorecard"}
     for name in ("case8.json", "case7_constrained.json", "search.json"):  # make design's
         assert stale(f"designs/{name}") == {"design", "scorecard"}

@@ -1,5 +1,6 @@
 """Notebook rules, parameter checks, and every notebook executed with quick=True."""
 
+import csv
 import json
 from importlib import resources
 
@@ -85,15 +86,48 @@ def test_runner_cli_refuses_unknown_parameter(capsys):
 
 def test_notebooks_that_need_inputs_declare_them(notebook_prerequisites):
     assert set(NEEDS_INPUTS) <= set(notebook_prerequisites)
-    assert set(notebook_prerequisites["scorecard"]) == {
-        "design", "open_loop", "closed_loop", "tracking", "multiple_reset"}
+    assert set(notebook_prerequisites["scorecard"]) == {"design"}
+
+
+#: The notebooks' parameters that are the settings of a recipe of resetlab.paper.measures.
+RECIPE_PARAMETERS = {
+    "open_loop": {"f_min_hz": ("MARGIN_GRID", "f_min_hz"), "f_max_hz": ("MARGIN_GRID", "f_max_hz"),
+                  "n_points": ("MARGIN_GRID", "n_points")},
+    "closed_loop": {"f_min_hz": ("BANDWIDTH_GRID", "f_min_hz"),
+                    "f_max_hz": ("BANDWIDTH_GRID", "f_max_hz"),
+                    "n_points": ("BANDWIDTH_GRID", "n_points")},
+    "sensitivity": {"f_min_hz": ("SENSITIVITY_GRID", "f_min_hz"),
+                    "f_max_hz": ("SENSITIVITY_GRID", "f_max_hz"),
+                    "n_points": ("SENSITIVITY_GRID", "n_points"),
+                    "n_harmonics": ("N_HARMONICS", None)},
+    "multiple_reset": {"f_scan_min_hz": ("SCAN_GRID", "f_min_hz"),
+                       "f_scan_max_hz": ("SCAN_GRID", "f_max_hz"),
+                       "n_scan": ("SCAN_GRID", "n_points"),
+                       "amplitude_um": ("SCAN_AMPLITUDE_UM", None),
+                       "settle_s": ("SCAN_SETTLE_S", None)},
+}
+
+
+@pytest.mark.parametrize("stem", sorted(RECIPE_PARAMETERS))
+def test_notebook_defaults_are_the_recipes_settings(stem):
+    """A notebook's default parameters are the settings the scorecard measures with (one
+    recipe per measure, resetlab.paper.measures): a notebook run with its defaults and a card
+    hold the same numbers."""
+    from resetlab.paper import measures
+
+    declared = declared_parameters(stem)
+    for name, (const, field) in RECIPE_PARAMETERS[stem].items():
+        value = getattr(measures, const)
+        value = value if field is None else getattr(value, field)
+        assert declared[name] == value and type(declared[name]) is type(value), (stem, name)
 
 
 @pytest.mark.notebook
 def test_scorecard_scores_another_spec(tmp_path, quick_build):
-    """A shipped paper spec as spec_path, the other notebooks' results read from inputs_dir:
-    scored beside Cases 1-7 and checked against those notebooks; Case 8's targets are not
-    compared (and not written), and nothing is written into inputs_dir."""
+    """A shipped paper spec as spec_path, design's results read from inputs_dir: scored beside
+    Cases 1-7 (its card the same as Case 3's, the same controller), the constraints written
+    for it and not compared, Case 8's targets not written, and nothing written into
+    inputs_dir."""
     spec = resources.files("resetlab.paper") / "data" / "specs" / "case3.json"  # shipped
     inputs = quick_build("scorecard")
     before = sorted(p.name for p in (inputs / "results").iterdir())
@@ -101,11 +135,15 @@ def test_scorecard_scores_another_spec(tmp_path, quick_build):
                                "inputs_dir": str(inputs)}, tmp_path)
     assert sorted(p.name for p in (inputs / "results").iterdir()) == before
     rows = ex.read_results(tmp_path / "results" / "scorecard.csv")
-    assert {r.artefact for r in rows} == {"scorecard vs notebooks"}
-    assert all(r.value == 0.0 for r in rows)
-    with (tmp_path / "results" / "scorecard_cards.csv").open() as fh:
-        cards = {line.split(",", 1)[0] for line in list(fh)[1:]}
-    assert cards == {f"Case {k}" for k in range(1, 8)} | {"Case 3 (case3.json)"}
+    assert {r.artefact for r in rows} == {"Case 3 (case3.json)"}
+    assert {r.unit for r in rows} == {"verdict"} and len(rows) == 5
+    with (tmp_path / "results" / "scorecard_cards.csv").open(newline="") as fh:
+        cards = list(csv.DictReader(fh))
+    assert {r["controller"] for r in cards} == ({f"Case {k}" for k in range(1, 8)}
+                                                | {"Case 3 (case3.json)"})
+    mine, case3 = ({r["quantity"]: r["value"] for r in cards if r["controller"] == c}
+                   for c in ("Case 3 (case3.json)", "Case 3"))
+    assert mine == case3
     assert (tmp_path / "figures" / "scorecard_cards.png").is_file()
 
 

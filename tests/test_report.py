@@ -302,7 +302,7 @@ return Array.from(document.querySelectorAll('#beyond-the-paper table.scorecard')
 const i = document.querySelector('#beyond-the-paper figure img');
 return [i.getAttribute('src'), i.complete && i.naturalWidth > 0];""")
     assert img == ["figures/scorecard_cards.png", True]
-    # the targets: a grid of the route checks for Cases 1-7, every row's verdict, kind-coloured
+    # the targets: Case 8's rows, every row's verdict, kind-coloured
     targets = browser.execute_script("""
 return Array.from(document.querySelectorAll('#beyond-the-paper [data-comparison]')).map(e =>
   [e.dataset.comparison, e.dataset.verdict, e.classList.contains('kind-reproduced')]);""")
@@ -312,10 +312,8 @@ return Array.from(document.querySelectorAll('#beyond-the-paper [data-comparison]
                 r.verdict for r in compare_stem("scorecard", build).rows}
     assert {k: v for k, v, _ in targets} == expected
     assert all(kind for _, v, kind in targets if v == "pass")
-    header = browser.execute_script(
-        "return Array.from(document.querySelectorAll('#beyond-the-paper table.grid thead th'))"
-        ".map(e => e.textContent)")
-    assert header == [""] + [f"Case {k}" for k in range(1, 8)]
+    assert browser.execute_script(  # no grid of the paper cases: their cards need no target
+        "return document.querySelectorAll('#beyond-the-paper table.grid').length") == 0
     links = browser.execute_script(
         "return Array.from(document.querySelectorAll('#beyond-the-paper a'))"
         ".map(e => e.getAttribute('href'))")
@@ -554,13 +552,9 @@ def test_claims_go_to_the_section_their_source_names(source, section):
 
 
 def test_the_scorecard_section_follows_the_scorecards_targets():
-    """The section's grid and captions name the artefacts and quantities the scorecard notebook
-    writes (resetlab.paper.scorecard), so that no target falls out of the grid unnoticed."""
+    """The section's captions name the artefacts the scorecard notebook compares
+    (resetlab.paper.scorecard), so that no target falls out of it unnoticed."""
     from resetlab.paper import scorecard
 
-    assert rp.SCORECARD_AGREEMENT.label == scorecard.AGREEMENT
-    assert set(rp._BEYOND_CAPTIONS) == {scorecard.AGREEMENT, scorecard.DEFAULT_SPEC_ARTEFACT}
-    targets = load_expected("scorecard")
-    in_grid = {e.quantity for e in targets if e.artefact == scorecard.AGREEMENT and e.case}
-    assert {q for q, _ in rp._AGREEMENT_ROWS} == in_grid
-    assert {e.case for e in targets if e.quantity in in_grid} == set(range(1, 8))
+    assert set(rp._BEYOND_CAPTIONS) == {scorecard.DEFAULT_SPEC_ARTEFACT}
+    assert {e.artefact for e in load_expected("scorecard")} == set(rp._BEYOND_CAPTIONS)

@@ -1,11 +1,11 @@
 """The scorecard: each measure equals the notebooks' own computation for the paper's cases.
 
-Two routes, as the notebooks compute them: the quick cards of Cases 1 and 7 against the same
-library calls with the notebooks' quick grids, made here; and the full cards against
-``build/results/*.csv`` of a full build (skipped when there is none). The margin, bandwidth
-and tracking runs are the same in both modes (the notebooks' ``quick`` does not change them);
-the sensitivity grid (250 vs 800 points) and the resets scan (12 vs 60) differ, so those are
-compared quick against quick here and full against the build.
+Two routes: the quick cards of Cases 1 and 7 against library calls made here with the
+notebooks' quick grids typed out, and against the results of the session's quick runs of the
+notebooks (which call the same recipes of :mod:`resetlab.paper.measures`). The margin,
+bandwidth and tracking runs are the same in both modes (the notebooks' ``quick`` does not
+change them); the sensitivity grid (250 vs 800 points) and the resets scan (12 vs 60) differ,
+which the full cards of Cases 1, 5 and 7 show.
 """
 
 from __future__ import annotations
@@ -37,7 +37,6 @@ from resetlab.units import hz_to_rad, mag_to_db, rad_to_deg, rad_to_hz
 
 #: Same code path and inputs as the notebooks: equal to rounding of the last bits.
 EXACT = {"rtol": 1e-12, "atol": 0.0}
-BUILD = find_root() / "build" / "results"
 
 
 class CountingMap:
@@ -76,15 +75,8 @@ def cards_quick(loops):
 
 @pytest.fixture(scope="module")
 def cards_full(loops):
-    """Full cards (the notebooks' full grids) of Cases 1, 5 and 7, without robustness."""
-    return {k: score(loops[k], robustness=False) for k in (1, 5, 7)}
-
-
-def _build(stem: str) -> dict:
-    path = BUILD / f"{stem}.csv"
-    if not path.is_file():
-        pytest.skip(f"no full build: {path} is missing (make all)")
-    return {(r.artefact, r.case, r.quantity): r for r in read_results(path)}
+    """The full card (the notebooks' full grids) of Case 7, without robustness."""
+    return {7: score(loops[7], robustness=False)}
 
 
 # -- against the notebooks' computations, made here (quick cards) ---------------------------
@@ -167,11 +159,20 @@ def test_calibration_meets_the_paper_cells_of_case1(cards_quick):
 
 
 
-# -- against a full build (full cards) -----------------------------------------------------------
+# -- against the notebooks' quick runs (the session's quick build) ------------------------------
+def _quick_results(quick_build, stem: str) -> dict:
+    folder = quick_build(stem)
+    return {(r.artefact, r.case, r.quantity): r
+            for r in read_results(folder / "results" / f"{stem}.csv")}
+
+
 @pytest.mark.parametrize("k", [1, 7])
-def test_full_card_equals_the_build(cards_full, k):
-    card = cards_full[k]
-    ol, cl, tr = _build("open_loop"), _build("closed_loop"), _build("tracking")
+def test_card_equals_the_notebooks_quick_runs(quick_build, cards_quick, k):
+    """The notebooks and the scorecard call the same recipes (resetlab.paper.measures): the
+    quick card of a paper case holds the numbers the notebooks' quick runs wrote for it."""
+    card = cards_quick[k][0]
+    ol, cl, tr = (_quick_results(quick_build, s) for s in ("open_loop", "closed_loop",
+                                                            "tracking"))
     got = [card.omega_b_hz, card.pm_deg, card.gm_db, card.omega_c_hz, *card.rms_um]
     want = [ol["Table VI", k, q].value for q in ("omega_b", "pm", "gm")]
     want += [cl["Table VI", k, "omega_c"].value]
@@ -184,23 +185,24 @@ def test_full_card_equals_the_build(cards_full, k):
 
 
 @pytest.mark.parametrize("k", [1, 7])
-def test_full_card_sensitivity_equals_the_build_notes(cards_full, k):
+def test_card_sensitivity_equals_the_quick_run_s_notes(quick_build, cards_quick, k):
     """The sensitivity notebook prints its peaks and band excesses in claim notes (0.01 dB)."""
-    s = _build("sensitivity")
+    s = _quick_results(quick_build, "sensitivity")
+    card = cards_quick[k][0]
     peaks = s["claim", 0, "sensitivity_peak_below_6db_table_v"].note
-    assert_allclose(cards_full[k].peak_pseudo_db,
+    assert_allclose(card.peak_pseudo_db,
                     float(re.search(rf"case {k}: ([\d.]+) dB", peaks).group(1)), atol=0.005)
     if k == 7:
         note = s["claim", 0, "shaping_brings_sensitivity_back_table_v"].note
         excess = float(re.search(r"case 7: max ([+-][\d.]+) dB over case 1", note).group(1))
-        assert_allclose(cards_full[7].band_excess_db, excess, atol=0.005)
+        assert_allclose(card.band_excess_db, excess, atol=0.005)
 
 
 @pytest.mark.parametrize("k", [5, 7])
-def test_full_card_resets_equal_the_build(cards_full, k):
-    """Case 5 has multiple resets (simulated 20-137 Hz, predicted 46-79 Hz): the bands."""
-    mr = _build("multiple_reset")
-    card = cards_full[k]
+def test_card_resets_equal_the_quick_run(quick_build, cards_quick, loops, k):
+    """Case 5 resets more than twice in part of the scan (the bands in the notes), Case 7 not."""
+    mr = _quick_results(quick_build, "multiple_reset")
+    card = cards_quick[7][0] if k == 7 else score(loops[5], quick=True, robustness=False)
     sim = mr["resets_scan", k, "max_simulated_resets_per_period"]
     pred = mr["resets_scan", k, "max_predicted_resets_per_period"]
     assert card.simulated_resets_max == sim.value
@@ -439,110 +441,6 @@ def test_command_line_scores_a_file_beside_the_cases(tmp_path, capsys):
 
 
 # -- the scorecard notebook: its controller file and its targets --------------------------------
-def _results_like(out, cards, *, quick=True, shift=None):
-    """The four notebooks' results (and an executed multiple_reset) in ``out``, written with
-    the cards' own values: what the notebooks write when the scorecard measures as they do.
-    ``shift`` moves one value: ``(stem, key, delta)``."""
-    import json
-
-    from resetlab.paper.results import result, write_results
-
-    rows = {"open_loop": [], "closed_loop": [], "tracking": [], "multiple_reset": []}
-    for k in range(1, 8):
-        c = cards[f"Case {k}"]
-        rows["open_loop"] += [result("Table VI", k, "omega_b", c.omega_b_hz, "Hz"),
-                              result("Table VI", k, "pm", c.pm_deg, "deg"),
-                              result("Table VI", k, "gm", c.gm_db, "dB")]
-        rows["closed_loop"].append(result("Table VI", k, "omega_c", c.omega_c_hz, "Hz"))
-        rows["tracking"] += [result("Table VII", k, f"rms_error_at_{f:g}hz", v, "um")
-                             for f, v in zip(TABLE_VII_HZ, c.rms_um, strict=True)]
-        if k >= 4:
-            rows["multiple_reset"] += [
-                result("resets_scan", k, "max_simulated_resets_per_period",
-                       c.simulated_resets_max, "1"),
-                result("resets_scan", k, "max_predicted_resets_per_period",
-                       c.predicted_resets_max, "1"),
-                result("resets_scan", k, "share_agreeing", c.resets_share_agreeing, "1")]
-    c1 = cards["Case 1"]
-    rows["tracking"] += [result("calibration", 1, "triangle_amplitude",
-                                c1.triangle_amplitude_um, "um"),
-                         result("calibration", 1, "noise_std", c1.noise_std_um, "um"),
-                         result("calibration", 1, "hysteresis_width_ratio",
-                                c1.hysteresis_width_ratio, "1")]
-    if shift is not None:
-        stem, key, delta = shift
-        rows[stem] = [result(*r.key, r.value + delta, r.unit) if r.key == key else r
-                      for r in rows[stem]]
-    for stem, rs in rows.items():
-        write_results(stem, rs, out)
-    (out / "notebooks").mkdir(parents=True, exist_ok=True)
-    (out / "notebooks" / "multiple_reset.ipynb").write_text(json.dumps(
-        {"metadata": {"papermill": {"parameters": {"quick": quick, "out_dir": str(out)}}}}))
-    return out
-
-
-@pytest.fixture(scope="module")
-def seven(cards_quick):
-    """Cards named as score_beside_cases names them: Case 7's quick card for every case (the
-    agreement rows only compare each card with what the notebooks wrote for it)."""
-    return {f"Case {k}": cards_quick[7][0] for k in range(1, 8)}
-
-
-def test_agreement_rows_are_zero_where_the_notebooks_agree(tmp_path, seven):
-    out = _results_like(tmp_path, seven)
-    scorecard.check_inputs(out, quick=True, design=False)
-    rows = scorecard.agreement_rows(seven, out)
-    assert {r.artefact for r in rows} == {scorecard.AGREEMENT}
-    # 5 rows per case, 3 reset rows for each of Cases 4-7, the virtual stage's 3
-    assert len(rows) == 7 * 5 + 4 * 3 + 3
-    assert [r.value for r in rows] == [0.0] * len(rows)
-    # and they carry the numbers compared
-    omega_b = next(r for r in rows if (r.case, r.quantity) == (3, "omega_b_difference"))
-    assert f"{seven['Case 3'].omega_b_hz:.4f} Hz" in omega_b.note
-
-
-@pytest.mark.parametrize("shift, quantity, case, value", [
-    (("open_loop", ("Table VI", 2, "pm"), 0.5), "pm_difference", 2, -0.5),
-    (("closed_loop", ("Table VI", 6, "omega_c"), -2.0), "omega_c_difference", 6, 2.0),
-    (("multiple_reset", ("resets_scan", 5, "max_simulated_resets_per_period"), 4.0),
-     "max_simulated_resets_per_period_difference", 5, -4.0),
-])
-def test_agreement_rows_see_a_notebook_that_measures_otherwise(tmp_path, seven, shift,
-                                                               quantity, case, value):
-    rows = scorecard.agreement_rows(seven, _results_like(tmp_path, seven, shift=shift))
-    moved = {(r.case, r.quantity): r.value for r in rows if r.value != 0.0}
-    assert moved == {(case, quantity): pytest.approx(value, rel=1e-12)}
-
-
-def test_agreement_of_table_vii_is_relative_and_names_the_cell(tmp_path, seven):
-    key = ("Table VII", 4, "rms_error_at_50hz")
-    theirs = seven["Case 4"].rms_um[TABLE_VII_HZ.index(50.0)]
-    out = _results_like(tmp_path, seven, shift=("tracking", key, 0.01 * theirs))
-    (row,) = [r for r in scorecard.agreement_rows(seven, out) if r.value != 0.0]
-    assert (row.case, row.quantity, row.unit) == (4, "rms_error_max_relative_difference", "1")
-    assert_allclose(row.value, 1 - 1 / 1.01, rtol=1e-9)  # |card / notebook - 1|
-    assert "at 50 Hz" in row.note
-
-
-def test_agreement_refuses_another_mode_and_missing_inputs(tmp_path, seven):
-    out = _results_like(tmp_path, seven, quick=False)
-    for f in (lambda: scorecard.check_inputs(out, quick=True, design=False),
-              lambda: scorecard.agreement_rows(seven, out)):
-        with pytest.raises(ValueError, match=r"multiple_reset.csv .* quick=False \(its "
-                                             r"20-300 Hz scan has 60 points\)"):
-            f()
-    (out / "results" / "closed_loop.csv").unlink()
-    with pytest.raises(FileNotFoundError, match=r"no results of the closed_loop notebook .*"
-                                                r"make nb-closed_loop"):
-        scorecard.check_inputs(out, quick=False, design=False)
-    with pytest.raises(FileNotFoundError, match="no results of the design notebook"):
-        scorecard.check_inputs(_results_like(tmp_path / "b", seven), quick=True, design=True)
-    with pytest.raises(ValueError, match=r"must hold the paper's .*missing \['Case 7'\]"):
-        scorecard.agreement_rows({k: v for k, v in seven.items() if k != "Case 7"}, out)
-    with pytest.raises(TypeError, match="quick must be a bool"):
-        scorecard.check_inputs(out, quick="yes", design=False)
-
-
 def _design_results(out, card, **moved):
     from resetlab.paper.results import result, write_results
 
@@ -604,12 +502,21 @@ def test_resolve_spec(tmp_path, monkeypatch):
         scorecard.resolve_spec(None, out)
 
 
-def test_the_targets_of_expected_are_the_rows_the_functions_write(tmp_path, seven, cards_quick):
-    """expected/scorecard.csv holds exactly the keys (and units) the two functions write."""
-    out = _design_results(_results_like(tmp_path, seven), cards_quick[7][0])
-    rows = (scorecard.agreement_rows(seven, out)
-            + scorecard.default_spec_rows(cards_quick[7][0], out))
+def test_constraint_rows_are_the_default_spec_rows_without_the_design(tmp_path, cards_quick):
+    card = cards_quick[7][0]
+    rows = scorecard.constraint_rows(card, "mine", 3)
+    default = scorecard.default_spec_rows(card, _design_results(tmp_path, card))
+    assert [(r.quantity, r.value, r.note) for r in rows] == [
+        (r.quantity, r.value, r.note) for r in default if r.unit == "verdict"]
+    assert {(r.artefact, r.case) for r in rows} == {("mine", 3)}
+    with pytest.raises(TypeError, match="card must be a Scorecard"):
+        scorecard.constraint_rows(None, "mine")
+
+
+def test_the_targets_of_expected_are_the_rows_the_functions_write(tmp_path, cards_quick):
+    """expected/scorecard.csv holds exactly the keys (and units) default_spec_rows writes."""
+    out = _design_results(tmp_path, cards_quick[7][0])
+    rows = scorecard.default_spec_rows(cards_quick[7][0], out)
     expected = load_expected("scorecard")
     assert {e.key: e.unit for e in expected} == {r.key: r.unit for r in rows}
-    default = {e.key for e in expected if e.artefact == scorecard.DEFAULT_SPEC_ARTEFACT}
-    assert all(e.source.startswith("default spec only") for e in expected if e.key in default)
+    assert all(e.source.startswith("default spec only") for e in expected)

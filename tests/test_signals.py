@@ -326,10 +326,3 @@ def test_run_statistics_refuse():
         rl.harmonic(res, W50, settle_periods=5)
     with pytest.raises(TypeError, match="result must be a SimulationResult; got dict"):
         rl.mean_resets_per_period({"t": res.t}, W50)
-
-
-def test_deprecated_resets_per_period_warns_and_works():
-    res = _element_run(third=-0.5)
-    with pytest.warns(DeprecationWarning, match="use mean_resets_per_period"):
-        got = rl.resets_per_period(res, W50)
-    assert got == rl.mean_resets_per_period(res, W50) == 6.0

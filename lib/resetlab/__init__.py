@@ -88,7 +88,6 @@ _EXPORTS = {
     "signals": (
         "harmonic",
         "mean_resets_per_period",
-        "resets_per_period",
         "sine_reference",
         "triangle_reference",
     ),

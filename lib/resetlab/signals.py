@@ -1,4 +1,5 @@
-"""Sampled signals: references, steady-state windows, RMS, harmonics, zero crossings.
+"""Sampled signals: references, steady-state windows, RMS, harmonics, zero crossings, and the
+shares of a band on a logarithmic frequency axis.
 
 One window rule serves every steady-state measurement of the library: the
 window is the **last** whole periods of a run (:func:`steady_window`), a
@@ -12,7 +13,6 @@ DFT sums) but no steady-state window or reset count.
 from __future__ import annotations
 
 import math
-import warnings
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -32,6 +32,8 @@ __all__ = [
     "sign_changes",
     "count_sign_changes",
     "fourier_coefficient",
+    "log_widths",
+    "log_share",
     "sample_times",
     "sine_reference",
     "triangle_reference",
@@ -41,7 +43,6 @@ __all__ = [
     "rms_over_periods",
     "harmonic",
     "mean_resets_per_period",
-    "resets_per_period",
 ]
 
 SIGNALS = ("r", "e", "e_s", "u", "u_r", "y")
@@ -209,6 +210,80 @@ def fourier_coefficient(x: ArrayLike, t: ArrayLike, omega: float, n: int = 1) ->
 
 
 # -- references -------------------------------------------------------------------------------
+def log_widths(f: ArrayLike) -> NDArray[np.float64]:
+    """The weight of each point of an increasing grid on a logarithmic frequency axis.
+
+    Each point stands for the half-way interval to its neighbours in ``log f`` (the end
+    points for half of one), so that a grid dense in one part does not weigh that part
+    more; the weights sum to ``log(f[-1] / f[0])`` (one point: weight 1).
+
+    Parameters
+    ----------
+    f : array_like
+        Increasing frequencies [any unit], > 0.
+
+    Returns
+    -------
+    ndarray
+        The weights, one per point.
+
+    Raises
+    ------
+    ValueError
+        If ``f`` is empty, not finite and > 0, or not increasing.
+
+    Examples
+    --------
+    >>> from resetlab.signals import log_widths
+    >>> log_widths([1.0, 10.0, 100.0]) / np.log(10.0)
+    array([0.5, 1. , 0.5])
+    """
+    x = np.log(as_frequencies(f, "f").reshape(-1))
+    if np.any(np.diff(x) <= 0):
+        raise ValueError(f"f must be a non-empty increasing grid; got {describe(f)}")
+    if x.size == 1:
+        return np.ones(1)
+    edges = np.concatenate([x[:1], 0.5 * (x[1:] + x[:-1]), x[-1:]])
+    return np.diff(edges)
+
+
+def log_share(mask: ArrayLike, f: ArrayLike) -> float:
+    """The share of the band spanned by the grid ``f`` where ``mask`` holds, on a log axis.
+
+    Each point weighs its :func:`log_widths` share of the band.
+
+    Parameters
+    ----------
+    mask : array_like of bool
+        Where the property holds, one per point of ``f``.
+    f : array_like
+        Increasing frequencies [any unit], > 0.
+
+    Returns
+    -------
+    float
+        In [0, 1].
+
+    Raises
+    ------
+    ValueError
+        If ``mask`` and ``f`` differ in size, or ``f`` is not a valid grid.
+
+    Examples
+    --------
+    >>> from resetlab.signals import log_share
+    >>> log_share([True, True, False], [1.0, 10.0, 100.0])
+    0.75
+    """
+    m = np.asarray(mask, dtype=bool).reshape(-1)
+    width = log_widths(f)
+    if m.size != width.size:
+        raise ValueError(f"mask must hold one value per frequency ({width.size}); got {m.size}")
+    if m.size == 1:
+        return float(m[0])
+    return float(width[m].sum() / width.sum())
+
+
 def sample_times(duration: float, dt: float) -> NDArray[np.float64]:
     """Sample times ``t = k dt`` for ``k < round(duration/dt)`` [s].
 
@@ -651,35 +726,3 @@ def mean_resets_per_period(result: object, omega: float, settle_periods: float =
     window, periods = steady_window(res.t.size, res.dt, omega, settle_periods=settle_periods)
     idx = res.reset_indices
     return float(np.count_nonzero((idx >= window.start) & (idx < window.stop)) / periods)
-
-
-def resets_per_period(result: object, omega: float, settle_periods: float = 5) -> float:
-    """Deprecated name of :func:`mean_resets_per_period` (it clashed with result attributes).
-
-    Parameters
-    ----------
-    result : SimulationResult
-        As for :func:`mean_resets_per_period`.
-    omega : float
-        Fundamental angular frequency [rad/s], > 0.
-    settle_periods : float
-        Periods skipped at the start, >= 0.
-
-    Returns
-    -------
-    float
-        Resets per period [-].
-
-    Raises
-    ------
-    ValueError
-        As :func:`mean_resets_per_period`.
-
-    Warns
-    -----
-    DeprecationWarning
-        Always; use :func:`mean_resets_per_period`.
-    """
-    warnings.warn("resetlab.resets_per_period is deprecated; use mean_resets_per_period",
-                  DeprecationWarning, stacklevel=2)
-    return mean_resets_per_period(result, omega, settle_periods)

@@ -26,6 +26,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..cglp import CgLp
 from ..lti import evaluate
 from ..margins import first_crossing
+from ..signals import log_share
 from ..units import mag_to_db, rad_to_deg, rad_to_hz
 from .results import ResultRow, claim
 
@@ -83,7 +84,29 @@ __all__ = [
 
 def phase_crossing(cg: CgLp, phase: float, omega: NDArray, shaping: ct.LTI | None = None
                    ) -> float:
-    """First frequency on ``omega`` [rad/s] where the first-harmonic phase equals ``phase``."""
+    """First frequency on ``omega`` [rad/s] where the first-harmonic phase equals ``phase``.
+
+    Parameters
+    ----------
+    cg : CgLp
+        The CgLp.
+    phase : float
+        The phase looked for [rad].
+    omega : ndarray
+        Increasing frequencies searched [rad/s] (the crossing is refined between grid points).
+    shaping : control.LTI, optional
+        The shaping filter in the trigger path (None: none).
+
+    Returns
+    -------
+    float
+        The frequency [rad/s].
+
+    Raises
+    ------
+    ValueError
+        If the phase does not reach ``phase`` on ``omega``.
+    """
     x = first_crossing(lambda w: np.angle(cg.hosidf(w, 1, shaping)), omega, level=phase)
     if x is None:
         raise ValueError(f"the first-harmonic phase never reaches {rad_to_deg(phase):.3f} deg "
@@ -93,32 +116,25 @@ def phase_crossing(cg: CgLp, phase: float, omega: NDArray, shaping: ct.LTI | Non
 
 def phase_lead_peak(cg: CgLp, omega: NDArray, shaping: ct.LTI | None = None
                     ) -> tuple[float, float]:
-    """(frequency [rad/s], phase [rad]) of the largest first-harmonic phase lead on ``omega``."""
+    """(frequency [rad/s], phase [rad]) of the largest first-harmonic phase lead on ``omega``.
+
+    Parameters
+    ----------
+    cg : CgLp
+        The CgLp.
+    omega : ndarray
+        Increasing frequencies [rad/s].
+    shaping : control.LTI, optional
+        The shaping filter in the trigger path (None: none).
+
+    Returns
+    -------
+    (float, float)
+        The grid frequency of the largest phase [rad/s] and that phase [rad].
+    """
     ph = np.angle(cg.hosidf(omega, 1, shaping))
     i = int(np.argmax(ph))
     return float(omega[i]), float(ph[i])
-
-
-def _log_widths(f: ArrayLike) -> NDArray[np.float64]:
-    """The weight of each point of the increasing grid ``f`` on a logarithmic frequency axis:
-    the half-way interval to its neighbours in log f (one point: weight 1)."""
-    x = np.log(np.asarray(f, dtype=float).reshape(-1))
-    if x.size == 1:
-        return np.ones(1)
-    edges = np.concatenate([x[:1], 0.5 * (x[1:] + x[:-1]), x[-1:]])
-    return np.diff(edges)
-
-
-def _log_share(mask: ArrayLike, f: ArrayLike) -> float:
-    """Share of the band spanned by the increasing grid ``f`` where ``mask`` holds, measured
-    on a logarithmic frequency axis (each point stands for the half-way interval to its
-    neighbours in log f, :func:`_log_widths`), so that a grid dense in one part does not
-    weigh that part more."""
-    m = np.asarray(mask, dtype=bool).reshape(-1)
-    if m.size == 1:
-        return float(m[0])
-    width = _log_widths(f)
-    return float(width[m].sum() / width.sum())
 
 
 # -- CgLp and shaping-filter claims (Sec. IV-A, IV-B, IV-C) ----------------------------------
@@ -126,19 +142,42 @@ def _log_share(mask: ArrayLike, f: ArrayLike) -> float:
 def cglp_gain_variation(designs: Mapping[float, CgLp], omega: NDArray, dip_db: float = -1.0,
                         rise_db: float = 2.0, about_db: float = 0.5, min_db: float = 0.1,
                         span: float = 10.0) -> ResultRow:
-    """Claim (Sec. IV-A): around the lead frequency ``|H_1|`` shows "a small gain dip followed
-    by a rise, with fluctuations of approximately -1 to 2 dB; a larger phase lead increases the
-    gain variation".
+    """Claim (Sec. IV-A): around the lead frequency ``|H_1|`` dips, then rises, by -1 to 2 dB.
 
-    ``designs`` maps phase lead [deg] -> CgLp. Holds when, on ``omega``, for every design:
-    the minimum of ``|H_1|`` lies below ``-min_db`` and the maximum above ``+min_db`` (0.1 dB,
-    the paper's printed resolution of a gain: a dip and a rise, not a flat 0 dB), the minimum
-    at a lower frequency than the maximum (dip, then rise), both within a factor ``span`` (10:
-    a decade) of the design's peak-phase-lead frequency ("around the phase lead frequency");
-    the dip's depth, the rise's height and the spread (max - min) grow strictly with the lead;
-    and the largest-lead design's dip and rise are "approximately" ``dip_db`` and ``rise_db``
-    (-1 and +2 dB): within ``about_db`` (0.5 dB, the rounding to whole dB that the printed
-    "-1 to 2 dB" implies).
+    The paper: "a small gain dip followed by a rise, with fluctuations of approximately -1 to 2
+    dB; a larger phase lead increases the gain variation". Holds when, on ``omega``, for every
+    design: the minimum of ``|H_1|`` lies below ``-min_db`` and the maximum above ``+min_db``
+    (0.1 dB, the paper's printed resolution of a gain: a dip and a rise, not a flat 0 dB), the
+    minimum at a lower frequency than the maximum (dip, then rise), both within a factor
+    ``span`` (10: a decade) of the design's peak-phase-lead frequency ("around the phase lead
+    frequency"); the dip's depth, the rise's height and the spread (max - min) grow strictly
+    with the lead; and the largest-lead design's dip and rise are "approximately" ``dip_db`` and
+    ``rise_db`` (-1 and +2 dB): within ``about_db`` (0.5 dB, the rounding to whole dB that the
+    printed "-1 to 2 dB" implies).
+
+    Parameters
+    ----------
+    designs : mapping of float to CgLp
+        Phase lead [deg] -> the CgLp designed for it.
+    omega : ndarray
+        Increasing frequencies [rad/s].
+    dip_db : float
+        The dip the largest-lead design shows "approximately" [dB].
+    rise_db : float
+        The rise it shows "approximately" [dB].
+    about_db : float
+        What "approximately" allows on each [dB].
+    min_db : float
+        The least dip and rise of every design (below, the gain is flat) [dB].
+    span : float
+        The largest factor between the dip's or the rise's frequency and the design's
+        peak-phase-lead frequency [-].
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     parts, dips, rises, spreads, ok = [], [], [], [], True
     for phi in sorted(designs):
@@ -168,6 +207,21 @@ def cglp_low_frequency_lag(designs: Mapping[float, CgLp], crossovers: Mapping[fl
     """Claim (Sec. IV-A): below the lead frequency the added phase lag is under 3 deg.
 
     The largest lag of ``H_1`` on ``omega`` below each design's crossover must be < 3 deg.
+
+    Parameters
+    ----------
+    designs : mapping of float to CgLp
+        Phase lead [deg] -> the CgLp designed for it.
+    crossovers : mapping of float to float
+        Phase lead [deg] -> the design's crossover [rad/s].
+    omega : ndarray
+        Increasing frequencies [rad/s].
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     parts, ok = [], True
     for phi in sorted(designs):
@@ -180,7 +234,23 @@ def cglp_low_frequency_lag(designs: Mapping[float, CgLp], crossovers: Mapping[fl
 
 def cglp_peak_above_crossover(designs: Mapping[float, CgLp], crossovers: Mapping[float, float],
                               omega: NDArray) -> ResultRow:
-    """Claim (Sec. IV-A): the peak phase-lead frequency lies above the targeted crossover."""
+    """Claim (Sec. IV-A): the peak phase-lead frequency lies above the targeted crossover.
+
+    Parameters
+    ----------
+    designs : mapping of float to CgLp
+        Phase lead [deg] -> the CgLp designed for it.
+    crossovers : mapping of float to float
+        Phase lead [deg] -> the targeted crossover of the design [rad/s].
+    omega : ndarray
+        Increasing frequencies [rad/s].
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
+    """
     parts, ok = [], True
     for phi in sorted(designs):
         w_pk, ph_pk = phase_lead_peak(designs[phi], omega)
@@ -195,6 +265,19 @@ def cglp_peak_lead_exceeds(designs: Mapping[float, CgLp], omega: NDArray) -> Res
 
     ``designs`` maps the required phase lead phi_l [deg] -> CgLp. Holds when every design's
     largest first-harmonic phase on ``omega`` is strictly above its phi_l.
+
+    Parameters
+    ----------
+    designs : mapping of float to CgLp
+        Required phase lead phi_l [deg] -> the CgLp designed for it.
+    omega : ndarray
+        Increasing frequencies [rad/s].
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     parts, ok = [], True
     for phi in sorted(designs):
@@ -212,6 +295,19 @@ def cglp_third_harmonic_peak_in_lead_region(designs: Mapping[float, CgLp], omega
     The phase lead region of a design is read as the frequencies of ``omega`` where its
     first-harmonic phase lead is at least half its peak (the full width at half maximum of
     the lead bump). Holds when every design's ``|H_3|`` peaks inside that region.
+
+    Parameters
+    ----------
+    designs : mapping of float to CgLp
+        Phase lead [deg] -> the CgLp designed for it.
+    omega : ndarray
+        Increasing frequencies [rad/s].
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     parts, ok = [], True
     for phi in sorted(designs):
@@ -226,12 +322,25 @@ def cglp_third_harmonic_peak_in_lead_region(designs: Mapping[float, CgLp], omega
 
 
 def third_harmonic_grows_with_lead(designs: Mapping[float, CgLp], omega: NDArray) -> ResultRow:
-    """Claim (Sec. IV-B): "increasing the CgLp phase lead amplifies higher-order harmonics
-    across the frequency range (Fig. 3)".
+    """Claim (Sec. IV-B): a larger CgLp phase lead gives a larger ``|H_3|`` at every frequency.
 
-    Holds when, for designs ordered by phase lead, ``|H_3|`` of each design is strictly above
-    that of the design with the next smaller lead at every frequency of ``omega`` (Fig. 3's
-    range).
+    The paper: "increasing the CgLp phase lead amplifies higher-order harmonics across the
+    frequency range (Fig. 3)". Holds when, for designs ordered by phase lead, ``|H_3|`` of each
+    design is strictly above that of the design with the next smaller lead at every frequency of
+    ``omega`` (Fig. 3's range).
+
+    Parameters
+    ----------
+    designs : mapping of float to CgLp
+        Phase lead [deg] -> the CgLp designed for it.
+    omega : ndarray
+        Increasing frequencies [rad/s] (Fig. 3's range).
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     leads = sorted(designs)
     parts, ok = [], True
@@ -247,7 +356,25 @@ def third_harmonic_grows_with_lead(designs: Mapping[float, CgLp], omega: NDArray
 
 def design_crossover_near(crossovers: Mapping[int, float], reference: Mapping[int, float],
                           rtol: float, label: str) -> ResultRow:
-    """Each design crossover within ``rtol`` of the paper's crossover of the same case."""
+    """Each design crossover within ``rtol`` of the paper's crossover of the same case.
+
+    Parameters
+    ----------
+    crossovers : mapping of int to float
+        Case -> the design's crossover [rad/s].
+    reference : mapping of int to float
+        Case -> the paper's crossover [rad/s], the cases of ``crossovers`` at least.
+    rtol : float
+        The allowed relative difference [-].
+    label : str
+        Suffix of the claim's id: the reference (``table_iii_omega_b``).
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
+    """
     parts, ok = [], True
     for k in sorted(crossovers):
         rel = crossovers[k] / reference[k] - 1.0
@@ -265,6 +392,25 @@ def shaping_reduces_third_harmonic(cg: CgLp, shaping: ct.LTI, omega: NDArray, ca
     ``|H_3|`` without at every frequency of the band and the mean reduction in
     dB over the band is at least ``min_mean_db`` (3 dB: amplitude down by a
     factor sqrt(2) on average).
+
+    Parameters
+    ----------
+    cg : CgLp
+        The case's CgLp.
+    shaping : control.LTI
+        Its shaping filter ``C_s``.
+    omega : ndarray
+        The band below 200 Hz [rad/s].
+    case : int
+        The case number (the row's case).
+    min_mean_db : float
+        The least mean reduction over the band [dB].
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     red = mag_to_db(cg.hosidf(omega, 3)) - mag_to_db(cg.hosidf(omega, 3, shaping))
     ok = bool(red.min() > 0 and red.mean() >= min_mean_db)
@@ -276,7 +422,27 @@ def shaping_reduces_third_harmonic(cg: CgLp, shaping: ct.LTI, omega: NDArray, ca
 
 def shaping_preserves_crossover_phase(cg: CgLp, shaping: ct.LTI, omega_c: float, case: int,
                                       atol: float) -> ResultRow:
-    """Claim (Sec. IV-C): C_s keeps the phase lead at the crossover within ``atol`` [rad]."""
+    """Claim (Sec. IV-C): C_s keeps the phase lead at the crossover within ``atol`` [rad].
+
+    Parameters
+    ----------
+    cg : CgLp
+        The case's CgLp.
+    shaping : control.LTI
+        Its shaping filter ``C_s``.
+    omega_c : float
+        The crossover [rad/s].
+    case : int
+        The case number (the row's case).
+    atol : float
+        The largest change of the first-harmonic phase allowed [rad].
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
+    """
     w = np.array([omega_c])
     p0 = float(np.angle(cg.hosidf(w)[0]))
     p1 = float(np.angle(cg.hosidf(w, 1, shaping)[0]))
@@ -287,7 +453,23 @@ def shaping_preserves_crossover_phase(cg: CgLp, shaping: ct.LTI, omega_c: float,
 
 
 def shaping_lags_below(shaping: ct.LTI, omega: NDArray, case: int) -> ResultRow:
-    """Claim (Sec. IV-C): C_s introduces a phase lag below 200 Hz (``omega`` that band)."""
+    """Claim (Sec. IV-C): C_s introduces a phase lag below 200 Hz (``omega`` that band).
+
+    Parameters
+    ----------
+    shaping : control.LTI
+        The shaping filter ``C_s``.
+    omega : ndarray
+        The band below 200 Hz [rad/s]; the phase must be < 0 at every frequency of it.
+    case : int
+        The case number (the row's case).
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
+    """
     ph = rad_to_deg(np.angle(evaluate(shaping, omega)))
     return claim("shaping_lag_below_200hz", bool(ph.max() < 0), f"C_s phase over "
                  f"{rad_to_hz(omega[0]):.0f}-{rad_to_hz(omega[-1]):.0f} Hz: {ph.max():.2f} to "
@@ -304,6 +486,27 @@ def shaping_keeps_high_frequencies(cg: CgLp, shaping: ct.LTI, omega: NDArray, ca
     one without by at most ``max_gain_db`` in gain (0.1 dB, the resolution at which the paper
     prints the gain margin, which is set there) and ``max_phase_deg`` in phase (2 deg, the
     allowance by which :func:`shaping_keeps_crossover_phase` reads "preserving" the phase).
+
+    Parameters
+    ----------
+    cg : CgLp
+        The case's CgLp.
+    shaping : control.LTI
+        Its shaping filter ``C_s``.
+    omega : ndarray
+        The band above the shaping interval [rad/s] (its lower end names the claim, in Hz).
+    case : int
+        The case number (the row's case).
+    max_gain_db : float
+        The largest gain difference allowed [dB].
+    max_phase_deg : float
+        The largest phase difference allowed [deg].
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     h0, h1 = cg.hosidf(omega), cg.hosidf(omega, 1, shaping)
     dg = mag_to_db(np.abs(h1) / np.abs(h0))
@@ -319,7 +522,21 @@ def shaping_keeps_high_frequencies(cg: CgLp, shaping: ct.LTI, omega: NDArray, ca
 # -- loop claims (Sec. IV-A, IV-B, V-A) ----------------------------------------------------
 
 def crossover_grows_with_lead(omega_b: Mapping[int, float], label: str) -> ResultRow:
-    """Claim: omega_b grows with the phase lead over Cases 1-5 (strictly increasing)."""
+    """Claim: omega_b grows with the phase lead over Cases 1-5 (strictly increasing).
+
+    Parameters
+    ----------
+    omega_b : mapping of int to float
+        Case -> crossover [rad/s]; all of Cases 1-5 are needed for the claim to hold.
+    label : str
+        Suffix of the claim's id: the data it is checked on (``table_vi``, ``tuned``, ...).
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
+    """
     ks = [k for k in (1, 2, 3, 4, 5) if k in omega_b]
     vals = [omega_b[k] for k in ks]
     ok = bool(len(ks) == 5 and np.all(np.diff(vals) > 0))
@@ -345,6 +562,31 @@ def increase_about(values: Mapping[int, float], quantity: str, stated_hz: float,
     cell, the two combined in quadrature as independent errors of the two cells::
 
         |increase - stated| <= rounding_hz + cell_rtol * hypot(paper_hz[0], paper_hz[1])
+
+    Parameters
+    ----------
+    values : mapping of int to float
+        Case -> frequency [rad/s], Case 1 and ``case`` included.
+    quantity : str
+        The quantity's name (``omega_b``, ``omega_c``), for the claim's id.
+    stated_hz : float
+        The increase the paper states [Hz].
+    case : int
+        The case whose increase over Case 1 is checked.
+    label : str
+        Suffix of the claim's id: the data it is checked on (``table_vi``, ``tuned``, ...).
+    paper_hz : (float, float)
+        The paper's own values of the two cells, (Case 1, Case ``case``) [Hz].
+    rounding_hz : float
+        What the paper's rounding of the stated increase allows [Hz].
+    cell_rtol : float
+        The model's relative accuracy on one cell [-].
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     inc = float(rad_to_hz(values[case] - values[1]))
     tol = rounding_hz + cell_rtol * float(np.hypot(*paper_hz))
@@ -364,6 +606,23 @@ def above_case1(values: Mapping[int, float], quantity: str, label: str,
     crossover frequency relative to the baseline linear case"; omega_c: "the reset-based
     designs extend the bandwidth further"). Holds when each case of ``cases`` is strictly
     above Case 1.
+
+    Parameters
+    ----------
+    values : mapping of int to float
+        Case -> frequency [rad/s], Case 1 and ``cases`` included.
+    quantity : str
+        The quantity's name (``omega_b``, ``omega_c``), for the claim's id.
+    label : str
+        Suffix of the claim's id: the data it is checked on (``table_vi``, ``tuned``, ...).
+    cases : sequence of int
+        The reset cases compared with Case 1.
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     base = float(rad_to_hz(values[1]))
     diff = {k: float(rad_to_hz(values[k])) - base for k in cases}
@@ -377,6 +636,23 @@ def above_frequency(values: Mapping[int, float], quantity: str, f_hz: float, lab
     """Claim (Sec. V-A): bandwidths "beyond the first dominant resonance" (``f_hz``, 710 Hz).
 
     ``values`` maps case -> frequency [rad/s]. Holds when every case is strictly above ``f_hz``.
+
+    Parameters
+    ----------
+    values : mapping of int to float
+        Case -> frequency [rad/s].
+    quantity : str
+        The quantity's name (``omega_c``), for the claim's id.
+    f_hz : float
+        The frequency every case must exceed [Hz].
+    label : str
+        Suffix of the claim's id: the data it is checked on (``table_vi``, ``tuned``, ...).
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     hz = {k: float(rad_to_hz(v)) for k, v in sorted(values.items())}
     return claim(f"{quantity}_above_{f_hz:g}hz_{label}", all(v > f_hz for v in hz.values()),
@@ -398,6 +674,23 @@ def margins_held(margins: Mapping[int, object], label: str, pm_deg: float = 60.0
     rounded to the paper's printed resolution (0.1 deg, 0.1 dB) before the
     comparison, as the paper's own statement is about its printed values; no
     model tolerance is added (the cells' tolerances are checked by their own rows).
+
+    Parameters
+    ----------
+    margins : mapping of int to LoopMargins
+        Case -> its :class:`resetlab.margins.LoopMargins`.
+    label : str
+        Suffix of the claim's id: the data it is checked on (``table_vi``, ``tuned``, ...).
+    pm_deg : float
+        The least phase margin [deg].
+    gm_db : float
+        The least gain margin [dB].
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     parts, ok = [], True
     for k in sorted(margins):
@@ -415,6 +708,21 @@ def pm_below_without_cglp(margins: Mapping[int, object], label: str, pm_deg: flo
     ``margins`` maps case -> LoopMargins of the case's loop with the reset element and
     ``k_c C_l`` removed (the same ``C_t``). Holds when every case's PM, rounded to 0.1 deg,
     is below ``pm_deg`` (60 deg): the "insufficient phase margin" / "phase-margin shortfall".
+
+    Parameters
+    ----------
+    margins : mapping of int to LoopMargins
+        Case -> the margins of its loop without the CgLp.
+    label : str
+        Suffix of the claim's id: the data it is checked on (``table_vi``, ``tuned``, ...).
+    pm_deg : float
+        The phase margin every case must fall short of [deg].
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     pms = {k: _printed(m)[0] for k, m in sorted(margins.items())}
     return claim(f"pm_below_{pm_deg:g}deg_without_cglp_{label}",
@@ -430,6 +738,23 @@ def pm_shortfall_slight(margins: Mapping[int, object], label: str, pm_deg: float
     As :func:`pm_below_without_cglp`, and "slightly": each case's shortfall ``pm_deg - PM``
     (PM rounded to 0.1 deg) is above 0 and at most ``max_shortfall_deg`` (10 deg, a sixth of
     the 60 deg requirement: a larger shortfall is not slight).
+
+    Parameters
+    ----------
+    margins : mapping of int to LoopMargins
+        Case -> the margins of its loop without the CgLp.
+    label : str
+        Suffix of the claim's id: the data it is checked on (``table_vi``, ``tuned``, ...).
+    pm_deg : float
+        The required phase margin [deg].
+    max_shortfall_deg : float
+        The largest shortfall that is still "slight" [deg].
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     short = {k: pm_deg - _printed(m)[0] for k, m in sorted(margins.items())}
     ok = all(0 < s <= max_shortfall_deg for s in short.values())
@@ -453,7 +778,7 @@ def _excess_parts(s_mag, f_hz, cases, band_hz, min_share) -> tuple[bool, dict, l
     ok, peaks, parts = True, {}, []
     for k in cases:
         ex = _excess(s_mag, k, band)
-        share = _log_share(ex > 0, f_hz[band])
+        share = log_share(ex > 0, f_hz[band])
         ok &= share > min_share
         peaks[k] = float(ex.max())
         parts.append(f"case {k}: above case 1 over {100 * share:.0f} % of the band, max "
@@ -469,6 +794,27 @@ def sensitivity_excess_in_band(s_mag: Mapping[int, NDArray], f_hz: NDArray, case
     ``s_mag`` maps case -> |S_er| on the increasing Hz grid ``f_hz``. Holds when every case
     of ``cases`` is above Case 1 over more than ``min_share`` (half) of ``band_hz``, measured
     on a logarithmic frequency axis: the band as a whole, not one point of it.
+
+    Parameters
+    ----------
+    s_mag : mapping of int to ndarray
+        Case -> ``|S_er|`` (a magnitude, not dB) on ``f_hz``, Case 1 included.
+    f_hz : ndarray
+        The increasing frequency grid [Hz].
+    cases : tuple of int
+        The cases that must be above Case 1.
+    band_hz : (float, float)
+        The band, inclusive [Hz].
+    label : str
+        Suffix of the claim's id: the data it is checked on (``table_vi``, ``tuned``, ...).
+    min_share : float
+        The share of the band (log frequency) that must be above Case 1 [-], exclusive.
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     ok, _, parts = _excess_parts(s_mag, f_hz, cases, band_hz, min_share)
     return claim(f"sensitivity_above_case1_{band_hz[0]:g}_{band_hz[1]:g}hz_{label}", ok,
@@ -478,12 +824,38 @@ def sensitivity_excess_in_band(s_mag: Mapping[int, NDArray], f_hz: NDArray, case
 def sensitivity_excess_largest_for(s_mag: Mapping[int, NDArray], f_hz: NDArray, cases: tuple,
                                    others: tuple, band_hz: tuple[float, float], label: str,
                                    min_share: float = 0.5) -> ResultRow:
-    """Claim (Sec. IV-B): "for the higher phase-lead designs, particularly 15 and 20 deg, the
+    """Claim (Sec. IV-B): the 15 and 20 deg designs' sensitivity exceeds Case 1's most in band.
+
+    The paper: "for the higher phase-lead designs, particularly 15 and 20 deg, the
     sensitivity exceeds that of the linear baseline in the 80-160 Hz range".
 
     As :func:`sensitivity_excess_in_band` for ``cases`` (4, 5: 15 and 20 deg), and
     "particularly": the smallest peak excess over Case 1 in the band among ``cases`` is
     strictly larger than the largest among ``others`` (2, 3: 5 and 10 deg).
+
+    Parameters
+    ----------
+    s_mag : mapping of int to ndarray
+        Case -> ``|S_er|`` (a magnitude, not dB) on ``f_hz``, Case 1 included.
+    f_hz : ndarray
+        The increasing frequency grid [Hz].
+    cases : tuple of int
+        The cases that must be above Case 1 (4, 5).
+    others : tuple of int
+        The cases whose excess must be smaller (2, 3).
+    band_hz : (float, float)
+        The band, inclusive [Hz].
+    label : str
+        Suffix of the claim's id: the data it is checked on (``table_vi``, ``tuned``, ...).
+    min_share : float
+        The share of the band (log frequency) each of ``cases`` must be above Case 1 [-],
+        exclusive.
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     ok, peaks, parts = _excess_parts(s_mag, f_hz, cases, band_hz, min_share)
     band = _band(f_hz, band_hz)
@@ -507,14 +879,37 @@ def _twin_excess(s_mag, f_hz, pairs, band_hz) -> list[tuple[int, int, float, flo
 def sensitivity_back_near(s_mag: Mapping[int, NDArray], f_hz: NDArray, pairs: Mapping[int, int],
                           band_hz: tuple[float, float], label: str, max_fraction: float = 1 / 3
                           ) -> ResultRow:
-    """Claim (Sec. IV-C): the elevated 80-160 Hz sensitivity "is reduced to approximately the
-    baseline linear level".
+    """Claim (Sec. IV-C): C_s brings the 80-160 Hz sensitivity back near the baseline's.
+
+    The paper: the elevated sensitivity "is reduced to approximately the baseline linear
+    level".
 
     ``pairs`` maps a shaped case to its unshaped twin (6 -> 4, 7 -> 5). With the excess of a
     case the largest dB difference to Case 1 in ``band_hz``, holds when each twin has an
     excess (> 0) and the shaped case keeps at most ``max_fraction`` (a third) of it
     (``max(excess, 0) <= excess_twin / 3``): at least twice as much of the excess removed as
     left, i.e. the shaped curve at least twice as close to the baseline as to its twin.
+
+    Parameters
+    ----------
+    s_mag : mapping of int to ndarray
+        Case -> ``|S_er|`` (a magnitude, not dB) on ``f_hz``, Case 1 included.
+    f_hz : ndarray
+        The increasing frequency grid [Hz].
+    pairs : mapping of int to int
+        Shaped case -> its unshaped twin (same CgLp and ``C_t``, no ``C_s``): 6 -> 4, 7 -> 5.
+    band_hz : (float, float)
+        The band, inclusive [Hz].
+    label : str
+        Suffix of the claim's id: the data it is checked on (``table_vi``, ``tuned``, ...).
+    max_fraction : float
+        The largest share of its twin's excess a shaped case may keep [-].
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     parts, ok = [], True
     for k, twin, ex_k, ex_t in _twin_excess(s_mag, f_hz, pairs, band_hz):
@@ -533,6 +928,25 @@ def sensitivity_excess_mitigated(s_mag: Mapping[int, NDArray], f_hz: NDArray,
     ``pairs`` maps a shaped case to its unshaped twin. Holds when each shaped case's largest
     excess over Case 1 in ``band_hz`` [dB] is strictly below its twin's (the excess reduced,
     by any amount).
+
+    Parameters
+    ----------
+    s_mag : mapping of int to ndarray
+        Case -> ``|S_er|`` (a magnitude, not dB) on ``f_hz``, Case 1 included.
+    f_hz : ndarray
+        The increasing frequency grid [Hz].
+    pairs : mapping of int to int
+        Shaped case -> its unshaped twin (same CgLp and ``C_t``, no ``C_s``): 6 -> 4, 7 -> 5.
+    band_hz : (float, float)
+        The band, inclusive [Hz].
+    label : str
+        Suffix of the claim's id: the data it is checked on (``table_vi``, ``tuned``, ...).
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     parts, ok = [], True
     for k, twin, ex_k, ex_t in _twin_excess(s_mag, f_hz, pairs, band_hz):
@@ -547,11 +961,30 @@ def sensitivity_lower_most_band(s_mag: Mapping[int, NDArray], f_hz: NDArray, cas
     """Claim (Sec. IV-B, V-A): the reset cases have lower |S_er| than Case 1 over most of the band.
 
     "Most" is more than half of the band, measured on a logarithmic frequency axis.
+
+    Parameters
+    ----------
+    s_mag : mapping of int to ndarray
+        Case -> ``|S_er|`` (a magnitude, not dB) on ``f_hz``, Case 1 included.
+    f_hz : ndarray
+        The increasing frequency grid [Hz].
+    cases : tuple of int
+        The reset cases compared with Case 1.
+    band_hz : (float, float)
+        The band, inclusive [Hz].
+    label : str
+        Suffix of the claim's id: the data it is checked on (``table_vi``, ``tuned``, ...).
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     band = _band(f_hz, band_hz)
     parts, ok = [], True
     for k in cases:
-        frac = _log_share(s_mag[k][band] < s_mag[1][band], f_hz[band])
+        frac = log_share(s_mag[k][band] < s_mag[1][band], f_hz[band])
         ok &= frac > 0.5
         parts.append(f"case {k}: {100 * frac:.0f} %")
     return claim(f"sensitivity_below_case1_most_of_{band_hz[0]:g}_{band_hz[1]:g}hz_{label}", ok,
@@ -560,7 +993,23 @@ def sensitivity_lower_most_band(s_mag: Mapping[int, NDArray], f_hz: NDArray, cas
 
 def sensitivity_peak_below(s_mag: Mapping[int, NDArray], label: str, peak_db: float = 6.0
                            ) -> ResultRow:
-    """Claim (Sec. IV-B): every case satisfies the 6 dB sensitivity-peak constraint."""
+    """Claim (Sec. IV-B): every case satisfies the 6 dB sensitivity-peak constraint.
+
+    Parameters
+    ----------
+    s_mag : mapping of int to ndarray
+        Case -> ``|S_er|`` (a magnitude, not dB) on any grid.
+    label : str
+        Suffix of the claim's id: the data it is checked on (``table_vi``, ``tuned``, ...).
+    peak_db : float
+        The largest peak allowed [dB], inclusive.
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
+    """
     peaks = {k: float(mag_to_db(np.max(v))) for k, v in s_mag.items()}
     return claim(f"sensitivity_peak_below_{peak_db:g}db_{label}",
                  all(p <= peak_db for p in peaks.values()),
@@ -570,14 +1019,37 @@ def sensitivity_peak_below(s_mag: Mapping[int, NDArray], label: str, peak_db: fl
 def harmonics_comparable(harmonics: Mapping[int, NDArray], f_hz: NDArray, cases: tuple,
                          band_hz: tuple[float, float], label: str, min_ratio: float = 0.5
                          ) -> ResultRow:
-    """Claim (Sec. IV-B): in 80-160 Hz the "higher-order harmonic content ... becomes
-    comparable to the fundamental response".
+    """Claim (Sec. IV-B): in 80-160 Hz the error's harmonics are comparable to its fundamental.
+
+    The paper: the "higher-order harmonic content ... becomes comparable to the fundamental
+    response".
 
     ``harmonics`` maps case -> the error harmonics ``S_n`` (rows n = 1, 3, 5, ...; columns
     the Hz grid ``f_hz``), e.g. :attr:`resetlab.loop.PseudoSensitivity.S`. The harmonic
     content is ``sqrt(sum_{n>1} |S_n|^2)``; "comparable" is read as at least ``min_ratio``
     (0.5: within a factor of two, 6 dB) of ``|S_1|``. Holds when, for every case of
     ``cases``, the largest ratio over ``band_hz`` reaches ``min_ratio``.
+
+    Parameters
+    ----------
+    harmonics : mapping of int to ndarray
+        Case -> ``S_n``, shape ``(harmonics, len(f_hz))``, the first row ``n = 1``.
+    f_hz : ndarray
+        The increasing frequency grid [Hz].
+    cases : tuple of int
+        The cases that must show it.
+    band_hz : (float, float)
+        The band, inclusive [Hz].
+    label : str
+        Suffix of the claim's id: the data it is checked on (``table_vi``, ``tuned``, ...).
+    min_ratio : float
+        The least ratio of the harmonic content to ``|S_1|`` [-].
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     band = _band(f_hz, band_hz)
     parts, ok = [], True
@@ -594,7 +1066,19 @@ def harmonics_comparable(harmonics: Mapping[int, NDArray], f_hz: NDArray, cases:
 # -- plant claims (Sec. II, IV-A) ------------------------------------------------------------
 
 def plant_collocated(plant) -> ResultRow:
-    """Claim (Sec. II): pole-zero interlacing confirms the system is collocated."""
+    """Claim (Sec. II): pole-zero interlacing confirms the system is collocated.
+
+    Parameters
+    ----------
+    plant : resetlab.plant.ModalPlant
+        The plant (its ``modes``, ``zeros()`` and ``interlaced()``).
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
+    """
     poles = rad_to_hz(np.array([m.omega for m in plant.modes]))
     zeros = rad_to_hz(np.sort(np.unique(np.round(np.abs(plant.zeros()), 6))))
     return claim("plant_collocated_interlacing", plant.interlaced(),
@@ -608,6 +1092,21 @@ def plant_phase_lag_below_resonance(plant, omega_n: float, min_lag_deg: float = 
 
     Read as: at half the first resonance, ``G`` lags by more than ``min_lag_deg``
     (20 deg, several times the few degrees a lightly damped mode alone gives there).
+
+    Parameters
+    ----------
+    plant : resetlab.plant.ModalPlant
+        The plant, called as ``plant(s)``.
+    omega_n : float
+        The first resonance [rad/s].
+    min_lag_deg : float
+        The least lag at ``omega_n / 2`` [deg], exclusive.
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     lag = -rad_to_deg(np.angle(plant(1j * np.array([omega_n / 2]))[0]))
     return claim("plant_phase_lag_below_first_resonance", bool(lag > min_lag_deg),
@@ -616,7 +1115,21 @@ def plant_phase_lag_below_resonance(plant, omega_n: float, min_lag_deg: float = 
 
 
 def plant_higher_modes_above(plant, omega_min: float) -> ResultRow:
-    """Claim (Sec. II): higher modes occur at and above 2000 Hz (``omega_min``)."""
+    """Claim (Sec. II): higher modes occur at and above 2000 Hz (``omega_min``).
+
+    Parameters
+    ----------
+    plant : resetlab.plant.ModalPlant
+        The plant; its modes from the third on are the higher ones (none: the claim fails).
+    omega_min : float
+        The lowest frequency allowed for them [rad/s].
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
+    """
     higher = [m.omega for m in plant.modes[2:]]
     return claim("plant_higher_modes_at_or_above_2000hz",
                  bool(higher) and min(higher) >= omega_min,
@@ -639,6 +1152,25 @@ def nrc_suppresses_resonance(g_mag: NDArray, damped_mag: NDArray, f_hz: NDArray,
     Holds when the largest ``|G/(1 + G C_d)|`` in ``band_hz`` (around the first resonance) is
     at least ``min_reduction_db`` (20 dB: "strong" as an order of magnitude in amplitude)
     below the largest ``|G|`` there.
+
+    Parameters
+    ----------
+    g_mag : ndarray
+        ``|G|`` on ``f_hz`` (a magnitude, not dB).
+    damped_mag : ndarray
+        ``|G/(1 + G C_d)|``, the NRC-damped plant, on ``f_hz``.
+    f_hz : ndarray
+        The increasing frequency grid [Hz].
+    band_hz : (float, float)
+        The band around the first resonance, inclusive [Hz].
+    min_reduction_db : float
+        The least reduction of the peak [dB].
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     g, fg = _peak_db(g_mag, f_hz, band_hz)
     d, fd = _peak_db(damped_mag, f_hz, band_hz)
@@ -656,6 +1188,25 @@ def nrc_does_not_amplify_mode(g_mag: NDArray, damped_mag: NDArray, f_hz: NDArray
     As :func:`nrc_suppresses_resonance`: holds when the largest ``|G/(1 + G C_d)|`` in
     ``band_hz`` (around the second mode) is not above the largest ``|G|`` there. The change
     at the higher modes (``higher_band_hz``), of which the paper says nothing, enters the note.
+
+    Parameters
+    ----------
+    g_mag : ndarray
+        ``|G|`` on ``f_hz`` (a magnitude, not dB).
+    damped_mag : ndarray
+        ``|G/(1 + G C_d)|``, the NRC-damped plant, on ``f_hz``.
+    f_hz : ndarray
+        The increasing frequency grid [Hz].
+    band_hz : (float, float)
+        The band around the second mode, inclusive [Hz].
+    higher_band_hz : (float, float), optional
+        A band around the higher modes whose change enters the note only [Hz].
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     g, fg = _peak_db(g_mag, f_hz, band_hz)
     d, fd = _peak_db(damped_mag, f_hz, band_hz)
@@ -670,10 +1221,26 @@ def nrc_does_not_amplify_mode(g_mag: NDArray, damped_mag: NDArray, f_hz: NDArray
 
 
 def nyquist_multiple(sample_time: float, range_hz: float, factor: float) -> ResultRow:
-    """Claim (Sec. II): the Nyquist frequency is "more than six times" (``factor``) the
-    0-3000 Hz (``range_hz``) range of interest.
+    """Claim (Sec. II): the Nyquist frequency is "more than six times" the range of interest.
+
+    Six is ``factor``, the 0-3000 Hz range ``range_hz``.
 
     Holds when ``1/(2 sample_time) > factor * range_hz``.
+
+    Parameters
+    ----------
+    sample_time : float
+        The sampling time [s].
+    range_hz : float
+        The upper end of the range of interest [Hz].
+    factor : float
+        The multiple the Nyquist frequency must exceed [-].
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     nyq = 0.5 / sample_time
     return claim(f"nyquist_above_{factor:g}x_{range_hz:g}hz", nyq > factor * range_hz,
@@ -687,6 +1254,21 @@ def nyquist_about(sample_time: float, stated_hz: float, atol_hz: float) -> Resul
 
     Holds when ``|1/(2 sample_time) - stated_hz| <= atol_hz`` (one unit of the printed last
     digit, 10 Hz: the paper truncates 16.667 to 16.66).
+
+    Parameters
+    ----------
+    sample_time : float
+        The sampling time [s].
+    stated_hz : float
+        The Nyquist frequency the paper states [Hz].
+    atol_hz : float
+        The allowed difference [Hz].
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     nyq = 0.5 / sample_time
     name = f"{stated_hz / 1e3:g}".replace(".", "_")
@@ -697,7 +1279,23 @@ def nyquist_about(sample_time: float, stated_hz: float, atol_hz: float) -> Resul
 
 
 def share_within(cells, share: float, claim_id: str) -> ResultRow:
-    """Claim: at least ``share`` of the cells (objects with ``.within``) are within tolerance."""
+    """Claim: at least ``share`` of the cells (objects with ``.within``) are within tolerance.
+
+    Parameters
+    ----------
+    cells : sequence
+        The cells (e.g. :class:`resetlab.paper.calibration.CalibrationCell`).
+    share : float
+        The least share within tolerance [-], inclusive.
+    claim_id : str
+        The claim's id.
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
+    """
     n = sum(c.within for c in cells)
     return claim(claim_id, n >= share * len(cells),
                  f"{n} of {len(cells)} cells within tolerance (required {100 * share:.0f} %)")
@@ -726,6 +1324,26 @@ def resets_above_two(simulated: Mapping[int, float], cases: Sequence[int], f_hz:
     steady-state sinusoidal response (whole periods, simulated loop). Holds
     when every case of ``cases`` has more than two (beyond ``2 + 1e-9``).
     ``predicted`` (the pseudo-sensitivity's N_r) only enters the note.
+
+    Parameters
+    ----------
+    simulated : mapping of int to float
+        Case -> mean number of resets per period of the steady-state sinusoidal response
+        (whole periods, simulated loop).
+    cases : sequence of int
+        The cases that must show it.
+    f_hz : float
+        The sine's frequency [Hz] (for the claim's id).
+    label : str
+        Suffix of the claim's id: the data it is checked on (``table_vi``, ``tuned``, ...).
+    predicted : mapping of int to float, optional
+        Case -> the pseudo-sensitivity's ``N_r``; it only enters the note.
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     ok = all(simulated[k] > 2.0 + _COUNT_TOL for k in cases)
     return claim(f"resets_per_period_above_2_at_{f_hz:g}hz_{label}", ok,
@@ -739,6 +1357,26 @@ def resets_exactly_two(simulated: Mapping[int, float], cases: Sequence[int], f_h
     Holds when every case of ``cases`` has a mean of two resets per
     steady-state period (within 1e-9: over whole periods the count is an
     integer multiple of the number of periods).
+
+    Parameters
+    ----------
+    simulated : mapping of int to float
+        Case -> mean number of resets per period of the steady-state sinusoidal response
+        (whole periods, simulated loop).
+    cases : sequence of int
+        The cases that must show it.
+    f_hz : float
+        The sine's frequency [Hz] (for the claim's id).
+    label : str
+        Suffix of the claim's id: the data it is checked on (``table_vi``, ``tuned``, ...).
+    predicted : mapping of int to float, optional
+        Case -> the pseudo-sensitivity's ``N_r``; it only enters the note.
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     ok = all(abs(simulated[k] - 2.0) <= _COUNT_TOL for k in cases)
     return claim(f"resets_per_period_equal_2_at_{f_hz:g}hz_{label}", ok,
@@ -748,8 +1386,10 @@ def resets_exactly_two(simulated: Mapping[int, float], cases: Sequence[int], f_h
 def fundamental_not_degraded(error_1: Mapping[int, float], pairs: Mapping[int, int],
                              f_hz: float, label: str, max_db: float = 0.1,
                              predicted: Mapping[int, float] | None = None) -> ResultRow:
-    """Claim (Sec. IV-C, Fig. 6 bottom): the shaping filter restores two resets per cycle
-    "without degrading the fundamental tracking response".
+    """Claim (Sec. IV-C, Fig. 6 bottom): C_s keeps the fundamental error of its unshaped twin.
+
+    The paper: the shaping filter restores two resets per cycle "without degrading the
+    fundamental tracking response".
 
     ``error_1`` maps case -> the first harmonic of the error per unit reference,
     ``|E_1/R_1|``, of the steady-state response at ``f_hz`` (simulated loop); ``pairs`` maps
@@ -757,6 +1397,27 @@ def fundamental_not_degraded(error_1: Mapping[int, float], pairs: Mapping[int, i
     ``|E_1|`` exceeds its twin's by more than ``max_db`` (0.1 dB, the resolution at which the
     paper prints loop gains: a smaller rise is no degradation it could show). ``predicted``
     (the HOSIDF ``|S_er,1|``) only enters the note.
+
+    Parameters
+    ----------
+    error_1 : mapping of int to float
+        Case -> ``|E_1/R_1|`` at ``f_hz`` [-], the shaped cases and their twins included.
+    pairs : mapping of int to int
+        Shaped case -> its unshaped twin (same CgLp and ``C_t``, no ``C_s``): 6 -> 4, 7 -> 5.
+    f_hz : float
+        The sine's frequency [Hz] (for the claim's id).
+    label : str
+        Suffix of the claim's id: the data it is checked on (``table_vi``, ``tuned``, ...).
+    max_db : float
+        The largest rise of ``|E_1|`` over the twin's allowed [dB].
+    predicted : mapping of int to float, optional
+        Case -> the HOSIDF ``|S_er,1|`` at ``f_hz``; it only enters the note.
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     parts, ok = [], True
     for k, twin in pairs.items():
@@ -799,12 +1460,38 @@ def _at(f: NDArray, mask: NDArray) -> str:
 def rms_below_baseline(rms: Mapping[int, ArrayLike], f_hz: ArrayLike, label: str,
                        cases: Sequence[int] = (2, 3, 4, 5, 6, 7),
                        resolution: float = RMS_RESOLUTION) -> ResultRow:
-    """Claim (Sec. V-B): "a consistent reduction in RMS error for CgLp-assisted reset cases
-    compared to the baseline linear controller".
+    """Claim (Sec. V-B): the reset cases' RMS error is below Case 1's at every frequency.
+
+    The paper: "a consistent reduction in RMS error for CgLp-assisted reset cases compared
+    to the baseline linear controller".
 
     ``rms`` maps case -> RMS error [um] at the frequencies ``f_hz``. "Consistent" is read as
     at every frequency: each case of ``cases`` is below Case 1 at every frequency, ties at
     the printed resolution (``resolution``, 0.0001 um) aside, and above it at none.
+
+    Parameters
+    ----------
+    rms : mapping of int to array_like
+        Case -> RMS tracking error [um], one value per frequency of ``f_hz``.
+    f_hz : array_like
+        The triangle frequencies [Hz].
+    label : str
+        Suffix of the claim's id: the data it is checked on (``table_vi``, ``tuned``, ...).
+    cases : sequence of int
+        The reset cases compared with Case 1.
+    resolution : float
+        The printed resolution of Table VII [um]: values equal once rounded to it tie.
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
+
+    Raises
+    ------
+    ValueError
+        If an entry of ``rms`` does not hold one value per frequency.
     """
     tab, f = _table(rms, f_hz)
     parts, ok = [], True
@@ -826,6 +1513,30 @@ def rms_lower_with_lead(rms: Mapping[int, ArrayLike], f_hz: ArrayLike, label: st
     monotone order at every frequency: no case is above the case with the next smaller
     lead (ties at the printed ``resolution`` allowed), and the largest-lead case is below
     the smallest-lead one at every frequency (an improvement, not only no worsening).
+
+    Parameters
+    ----------
+    rms : mapping of int to array_like
+        Case -> RMS tracking error [um], one value per frequency of ``f_hz``.
+    f_hz : array_like
+        The triangle frequencies [Hz].
+    label : str
+        Suffix of the claim's id: the data it is checked on (``table_vi``, ``tuned``, ...).
+    cases : sequence of int
+        The cases in order of increasing lead.
+    resolution : float
+        The printed resolution of Table VII [um]: values equal once rounded to it tie.
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
+
+    Raises
+    ------
+    ValueError
+        If an entry of ``rms`` does not hold one value per frequency.
     """
     tab, f = _table(rms, f_hz)
     first, last = cases[0], cases[-1]
@@ -843,12 +1554,38 @@ def rms_lower_with_lead(rms: Mapping[int, ArrayLike], f_hz: ArrayLike, label: st
 def shaping_lowers_rms(rms: Mapping[int, ArrayLike], f_hz: ArrayLike, label: str,
                        pairs: Mapping[int, int] | None = None,
                        resolution: float = RMS_RESOLUTION) -> ResultRow:
-    """Claim (Sec. V-B): the shaping filter "yields an additional reduction in RMS error
-    compared to the corresponding cases without shaping" (6 < 4, 7 < 5).
+    """Claim (Sec. V-B): the shaped cases' RMS error is below their unshaped twins' (6 < 4, 7 < 5).
+
+    The paper: the shaping filter "yields an additional reduction in RMS error compared to
+    the corresponding cases without shaping".
 
     ``pairs`` maps a shaped case to its unshaped twin (default ``{6: 4, 7: 5}``). Holds when
     each shaped case is above its twin at no frequency and below it at every frequency
     where the two do not tie at the printed ``resolution`` (at least at one).
+
+    Parameters
+    ----------
+    rms : mapping of int to array_like
+        Case -> RMS tracking error [um], one value per frequency of ``f_hz``.
+    f_hz : array_like
+        The triangle frequencies [Hz].
+    label : str
+        Suffix of the claim's id: the data it is checked on (``table_vi``, ``tuned``, ...).
+    pairs : mapping of int to int, optional
+        Shaped case -> its unshaped twin (default ``{6: 4, 7: 5}``).
+    resolution : float
+        The printed resolution of Table VII [um]: values equal once rounded to it tie.
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
+
+    Raises
+    ------
+    ValueError
+        If an entry of ``rms`` does not hold one value per frequency.
     """
     tab, f = _table(rms, f_hz)
     pairs = {6: 4, 7: 5} if pairs is None else dict(pairs)
@@ -866,14 +1603,33 @@ def shaping_lowers_rms(rms: Mapping[int, ArrayLike], f_hz: ArrayLike, label: str
 def tracking_difference_negligible(errors: Mapping[float, Mapping[int, ArrayLike]], label: str,
                                    pairs: Mapping[int, int] | None = None,
                                    max_rel: float = 0.1) -> ResultRow:
-    """Claim (Sec. V-B): the shaping-filter cases are omitted "as their time-domain differences
-    are visually negligible".
+    """Claim (Sec. V-B): the shaped cases' tracking errors differ negligibly from their twins'.
+
+    The paper omits the shaping-filter cases "as their time-domain differences are visually
+    negligible".
 
     ``errors`` maps a reference frequency [Hz] -> case -> the steady-state tracking error
     samples (the same window for every case); ``pairs`` maps a shaped case to its twin
     (default ``{6: 4, 7: 5}``). The difference is the RMS of ``e_k - e_twin`` relative to the
     RMS of ``e_twin``; "negligible" is read as an order of magnitude below the signal: at
     most ``max_rel`` (10 %) at every frequency and for every pair.
+
+    Parameters
+    ----------
+    errors : mapping
+        Reference frequency [Hz] -> {case: error samples [um]}, one window for every case.
+    label : str
+        Suffix of the claim's id: the data it is checked on (``table_vi``, ``tuned``, ...).
+    pairs : mapping of int to int, optional
+        Shaped case -> its unshaped twin (default ``{6: 4, 7: 5}``).
+    max_rel : float
+        The largest relative RMS difference allowed [-].
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     pairs = {6: 4, 7: 5} if pairs is None else dict(pairs)
     parts, ok = [], True
@@ -894,6 +1650,23 @@ def crossover_order(omega_b: Mapping[int, float], higher: int, lower: int, label
     ``omega_b`` maps case -> crossover [rad/s]. Holds when
     ``omega_b[higher] > omega_b[lower]`` (the paper: 325.1 Hz for Case 5 vs
     310.5 Hz for Case 4, with the same linear controller).
+
+    Parameters
+    ----------
+    omega_b : mapping of int to float
+        Case -> crossover [rad/s].
+    higher : int
+        The case that must cross over higher.
+    lower : int
+        The case that must cross over lower.
+    label : str
+        Suffix of the claim's id: the data it is checked on (``table_vi``, ``tuned``, ...).
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     hi, lo = rad_to_hz(omega_b[higher]), rad_to_hz(omega_b[lower])
     return claim(f"omega_b_case{higher}_above_case{lower}_{label}", bool(hi > lo),
@@ -901,7 +1674,7 @@ def crossover_order(omega_b: Mapping[int, float], higher: int, lower: int, label
                  f"(difference {hi - lo:+.1f} Hz)")
 
 
-# -- claims the notebooks used to define or parameterise inline ------------------------------
+# -- claims with their parameters fixed here (stability, calibration, design, shaping) -------
 
 def base_linear_loops_stable(loops: Mapping[int, object]) -> ResultRow:
     """Claim (Sec. III, V): every case runs in closed loop, so its base-linear loop is stable.
@@ -910,6 +1683,17 @@ def base_linear_loops_stable(loops: Mapping[int, object]) -> ResultRow:
     ``check_stability=False``, so an unstable case gives a verdict instead of
     an exception). Holds when the largest real part of every case's
     base-linear closed-loop poles is negative (threshold 0 rad/s, strict).
+
+    Parameters
+    ----------
+    loops : mapping of int to DualLoop
+        Case -> its loop.
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     largest = {k: float(loops[k].closed_loop_poles().real.max()) for k in sorted(loops)}
     return claim("base_linear_loops_stable", max(largest.values()) < 0,
@@ -926,6 +1710,21 @@ def recalibration_reproduces_stored_cells(cells, stored_cells: Mapping[tuple, fl
     (quantity, case) -> the stored plant's value
     (:func:`resetlab.paper.calibration.model_cells`). Holds when no cell moves
     by more than ``max_change`` (0.1) of its tolerance.
+
+    Parameters
+    ----------
+    cells : sequence of CalibrationCell
+        The recalibrated cells.
+    stored_cells : mapping
+        (quantity, case) -> the stored plant's value, every cell of ``cells`` included.
+    max_change : float
+        The largest change allowed, in units of a cell's tolerance [-].
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     worst = max(abs(c.model - stored_cells[c.quantity, c.case]) / c.tolerance for c in cells)
     return claim("recalibration_reproduces_stored_cells", worst <= max_change,
@@ -937,6 +1736,17 @@ def table_vi_mostly_within(cells) -> ResultRow:
 
     :func:`share_within` with share 0.8 over ``cells`` (objects with ``.within``,
     e.g. the calibration's 28 cells; 4 are known deviations, so 24 of 28 pass).
+
+    Parameters
+    ----------
+    cells : sequence
+        The cells (objects with ``.within``).
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     return share_within(cells, 0.8, "table_vi_at_least_80pct_within_tolerance")
 
@@ -947,6 +1757,19 @@ def design_crossover_near_table_iii(crossovers: Mapping[int, float],
 
     :func:`design_crossover_near` with ``rtol`` 0.03 (the model tolerance of a
     crossover in ``expected/``); both maps are case -> frequency [rad/s].
+
+    Parameters
+    ----------
+    crossovers : mapping of int to float
+        Case -> the CgLp's design crossover [rad/s].
+    table_iii : mapping of int to float
+        Case -> Table III's omega_b [rad/s].
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     return design_crossover_near(crossovers, table_iii, 0.03, "table_iii_omega_b")
 
@@ -957,5 +1780,22 @@ def shaping_keeps_crossover_phase(cg: CgLp, shaping: ct.LTI, omega_c: float, cas
 
     :func:`shaping_preserves_crossover_phase` with a tolerance of 2 deg on the
     first-harmonic phase of the CgLp with and without C_s.
+
+    Parameters
+    ----------
+    cg : CgLp
+        The case's CgLp.
+    shaping : control.LTI
+        Its shaping filter ``C_s``.
+    omega_c : float
+        The design crossover [rad/s].
+    case : int
+        The case number (the row's case).
+
+    Returns
+    -------
+    ResultRow
+        The claim's row (:func:`~resetlab.paper.results.claim`): value 1 if it holds; its note
+        gives the numbers behind the verdict.
     """
     return shaping_preserves_crossover_phase(cg, shaping, omega_c, case, np.deg2rad(2.0))

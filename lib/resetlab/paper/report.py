@@ -100,7 +100,13 @@ VOLATILE_START, VOLATILE_END = "<!-- volatile -->", "<!-- /volatile -->"
 
 
 class ReportError(RuntimeError):
-    """The report cannot be built: ``problems`` lists each missing or unreadable input."""
+    """The report cannot be built: ``problems`` lists each missing or unreadable input.
+
+    Parameters
+    ----------
+    problems : sequence of str
+        One line per problem (kept as the tuple ``problems``; the message lists them).
+    """
 
     def __init__(self, problems: Sequence[str]) -> None:
         self.problems = tuple(problems)
@@ -445,26 +451,6 @@ _SECTION_OF_TABLE = {a.label: a.section for a in ARTEFACTS}
 #: The section's anchor and title.
 BEYOND_ANCHOR, BEYOND_TITLE = "beyond-the-paper", "Beyond the paper: the controller benchmark"
 
-_AGREEMENT_ROWS = (
-    ("omega_b_difference", "Δω<sub>b</sub> (Hz) · open_loop"),
-    ("pm_difference", "ΔPM (deg) · open_loop"),
-    ("gm_difference", "ΔGM (dB) · open_loop"),
-    ("omega_c_difference", "Δω<sub>c</sub> (Hz) · closed_loop"),
-    ("rms_error_max_relative_difference", "Table VII, largest |relative Δ| · tracking"),
-    ("max_simulated_resets_per_period_difference", "Δ largest simulated resets · multiple_reset"),
-    ("max_predicted_resets_per_period_difference", "Δ largest predicted resets · multiple_reset"),
-    ("share_agreeing_difference", "Δ share of agreeing counts · multiple_reset"),
-)
-#: The scorecard's route checks laid out as Table VI is: a difference per measure and case.
-SCORECARD_AGREEMENT = Artefact(
-    "scorecard vs notebooks", "beyond",
-    "Each paper case's card minus what the paper's notebooks computed for it: 0 when the "
-    "scorecard measures as they do.",
-    title="each paper case's card against the notebooks",
-    grids=(Grid((SCORECARD,), _AGREEMENT_ROWS, _CASES,
-                title="card − notebook, per measure and case"),))
-
-
 @dataclass(frozen=True)
 class ScoreColumn:
     """A column of the scorecard's tables: a quantity of the cards, or two (``from``, ``to``)
@@ -533,7 +519,13 @@ def _slug(text: str) -> str:
 
 
 def templates_dir() -> Path:
-    """The folder holding the report's template, its CSS and the notebook template."""
+    """The folder holding the report's template, its CSS and the notebook template.
+
+    Returns
+    -------
+    pathlib.Path
+        The package's ``resetlab/paper/templates`` folder.
+    """
     return Path(str(resources.files("resetlab.paper") / "templates"))
 
 
@@ -852,7 +844,25 @@ def _cpu_model() -> str:
 
 
 def collect_environment(root: Path | str | None = None) -> dict[str, Any]:
-    """Date, git commit and state, package versions and the machine (the report's header)."""
+    """Date, git commit and state, package versions and the machine (the report's header).
+
+    Parameters
+    ----------
+    root : pathlib.Path or str, optional
+        The checkout whose git commit is read (default: :func:`find_root`'s).
+
+    Returns
+    -------
+    dict
+        ``date`` (UTC), ``commit`` (None outside git), ``dirty`` and ``changed`` (the
+        number of changed files), ``versions`` (``(name, version)`` pairs, Python first) and
+        ``machine`` (platform, CPU, CPU count, interpreter).
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``root`` is None and no checkout is found.
+    """
     root = Path(root) if root is not None else find_root()
     head = _git(root, "rev-parse", "HEAD")
     status = _git(root, "status", "--porcelain") if head else None
@@ -1128,9 +1138,23 @@ def _tex_group(tex: str, i: int) -> tuple[str, int]:
 
 
 def tex_to_html(tex: str) -> str:
-    r"""The simple TeX of the notebooks' markdown as HTML (Greek letters, sub- and superscripts,
-    fractions, common symbols), for pages that load no MathJax.
+    r"""The simple TeX of the notebooks' markdown as HTML, for pages that load no MathJax.
 
+    Greek letters, sub- and superscripts, fractions and common symbols are converted; an
+    unknown command is kept as its escaped name.
+
+    Parameters
+    ----------
+    tex : str
+        The formula, without its dollar signs.
+
+    Returns
+    -------
+    str
+        HTML text.
+
+    Examples
+    --------
     >>> tex_to_html(r"\omega_b")
     'ω<sub>b</sub>'
     >>> tex_to_html(r"S_{er,1} = 1/(1 + L_1)")
@@ -1150,11 +1174,25 @@ _CODE_OR_MATH = re.compile(r"(<code\b.*?</code>|<pre\b.*?</pre>|<[^<>]*>)|\$\$(.
 
 
 def math_to_html(rendered: str) -> str:
-    """Rendered markdown (HTML) with its ``$...$`` and ``$$...$$`` formulas as HTML spans;
-    code spans and blocks, and the tags' attributes, are left as they are. nbconvert's
+    """Rendered markdown (HTML) with its ``$...$`` and ``$$...$$`` formulas as HTML spans.
+
+    Code spans and blocks, and the tags' attributes, are left as they are. nbconvert's
     markdown filter keeps formulas as TeX for MathJax, which the rendered notebooks do not
     load.
 
+    Parameters
+    ----------
+    rendered : str
+        HTML rendered from markdown.
+
+    Returns
+    -------
+    str
+        The same HTML, each formula a ``<span class="math">`` (``math display`` for
+        ``$$...$$``) of :func:`tex_to_html`'s output.
+
+    Examples
+    --------
     >>> math_to_html("<p>gain $k_p$, <code>$x$</code></p>")
     '<p>gain <span class="math">k<sub>p</sub></span>, <code>$x$</code></p>'
     >>> math_to_html('<h3 id="term-$C_L$">term $C_L$</h3>')
@@ -1216,7 +1254,6 @@ def _counts(cells: Iterable[Cell]) -> dict[str, int]:
 
 #: Captions of the scorecard's target rows that no grid holds, by artefact.
 _BEYOND_CAPTIONS = {
-    "scorecard vs notebooks": "the calibration every card uses, against the tracking notebook's",
     "Case 8 (default spec)": "Case 8 (default spec only): its card against the design "
                              "notebook's refined values, and the design's constraints on the "
                              "card",
@@ -1233,7 +1270,7 @@ def _beyond_spec(info: Mapping[str, Any]) -> str:
 def _beyond_view(build: Path, expected: Path, beyond: Mapping[str, Any], root: str
                  ) -> dict[str, Any]:
     """The section beyond the paper: the cards as tables, the figure, the scorecard
-    notebook's targets (a grid of the route checks, the other rows as lists)."""
+    notebook's targets (as lists, one per artefact)."""
     printed = _printed_values(expected / f"{SCORECARD}.csv")
     cells = []
     for row in beyond["comparisons"][SCORECARD]:
@@ -1241,24 +1278,9 @@ def _beyond_view(build: Path, expected: Path, beyond: Mapping[str, Any], root: s
         cell = Cell(SCORECARD, row, printed[e.key], root=root, sig=True)
         cell.anchor = "row-" + _slug(f"{SCORECARD} {e.artefact} {e.case} {e.quantity}")
         cells.append(cell)
-    used: set[str] = set()
-    art = SCORECARD_AGREEMENT
-    pool = {(c.stem, c.expected.case, c.expected.quantity): c for c in cells
-            if c.expected.artefact == art.label}
-    grid = _grid_view(art, art.grids[0], pool, used, 0)
-    for c in cells:  # how each row is checked is said once per row, below the grid
-        c.marker = c.marker_anchor = ""
-    grid.notes = []
-    checked = []
-    for key, label in art.grids[0].rows:
-        first = next((c for c in cells if c.key in used and c.expected.quantity == key), None)
-        if first is not None:
-            checked.append({"label": label, "text": first.expected.source})
     rest: dict[str, list[Cell]] = {}
-    for c in sorted((c for c in cells if c.key not in used),  # values, then verdicts
-                    key=lambda c: c.expected.unit == "verdict"):
+    for c in sorted(cells, key=lambda c: c.expected.unit == "verdict"):  # values, then verdicts
         rest.setdefault(c.expected.artefact, []).append(c)
-    rest = dict(sorted(rest.items(), key=lambda kv: kv[0] != art.label))  # any spec's first
     cards = beyond["cards"]
     controller = list(cards)[-1]
     fig = FigureFile(SCORECARD_CARDS,
@@ -1278,7 +1300,6 @@ def _beyond_view(build: Path, expected: Path, beyond: Mapping[str, Any], root: s
             "tables": tables,
             "figure": _figure_view(fig, build, [SCORECARD]),
             "figure_art": {"anchor": "scorecard-figure", "label": "The scorecard"},
-            "grid": grid, "checked": checked,
             "rest": [{"caption": _BEYOND_CAPTIONS.get(a, a), "cells": cs}
                      for a, cs in rest.items()],
             "counts": _counts(cells), "summary": Summary.of(beyond["comparisons"][SCORECARD]),
@@ -1290,13 +1311,35 @@ def render(build: Path, expected: Path, environment: Mapping[str, Any],
            notebooks: Mapping[str, dict[str, Any]],
            comparisons: Mapping[str, Sequence[ComparisonRow]],
            beyond: Mapping[str, Any] | None = None) -> str:
-    """The page's HTML from the comparisons (no file is read but the template and the
-    figures' sizes).
+    """The page's HTML from the comparisons (no file is read but the template and figure sizes).
 
-    ``comparisons`` and ``notebooks`` hold the paper's stems; ``beyond`` (optional) the
-    section beyond the paper: ``{"comparisons": {stem: rows}, "notebooks": {stem: info}}``
-    of :data:`BEYOND_STEMS` and ``"cards"``, the scorecard's ``{controller: {quantity:
-    (value, unit, note)}}``. Its rows are not counted in the header's summary.
+    Parameters
+    ----------
+    build : pathlib.Path
+        The build folder (its ``figures/`` are measured and listed).
+    expected : pathlib.Path
+        The folder of the expected files (the paper's printed values are read from them).
+    environment : mapping
+        The header's facts, as :func:`collect_environment` gives them.
+    notebooks : mapping
+        ``{stem: info}`` of the paper's executed notebooks (run time, parameters).
+    comparisons : mapping
+        ``{stem: compared rows}`` of the paper's stems.
+    beyond : mapping, optional
+        The section beyond the paper: ``{"comparisons": {stem: rows}, "notebooks": {stem:
+        info}}`` of :data:`BEYOND_STEMS` and ``"cards"``, the scorecard's ``{controller:
+        {quantity: (value, unit, note)}}``. Its rows are not counted in the header's summary.
+
+    Returns
+    -------
+    str
+        The page.
+
+    Raises
+    ------
+    KeyError
+        If a stem of ``comparisons`` has no entry in ``notebooks`` or a row's key is not in
+        its expected file.
     """
     import jinja2
 
@@ -1394,7 +1437,25 @@ def build_report(build: Path | str | None = None, out: Path | str | None = None,
     """Write the report into ``out`` (default ``<build>/report``); return its ``index.html``.
 
     The report is written into a temporary folder inside ``out`` and moved into place by
-    renames: a failure leaves the previous report (or none), never half of one.
+    renames: a failure leaves the report already there (or none), never half of one.
+
+    Parameters
+    ----------
+    build : pathlib.Path or str, optional
+        The build folder holding ``results/``, ``notebooks/`` and ``figures/`` (default: the
+        checkout's ``build/``).
+    out : pathlib.Path or str, optional
+        The report's folder (default ``<build>/report``).
+    expected : pathlib.Path or str, optional
+        The folder of the expected files (default: the checkout's ``expected/``).
+    environment : mapping, optional
+        The header's facts (default: :func:`collect_environment` of the checkout holding
+        ``expected``).
+
+    Returns
+    -------
+    pathlib.Path
+        ``<out>/index.html``.
 
     Raises
     ------
@@ -1403,6 +1464,8 @@ def build_report(build: Path | str | None = None, out: Path | str | None = None,
         the scorecard (the section beyond the paper) no results, cards, executed notebook or
         figure, the design notebook no results or executed notebook, or a file cannot be
         read (every problem is named).
+    FileNotFoundError
+        If a folder is not given and no checkout is found.
     """
     build = Path(build) if build is not None else build_dir()
     out = Path(out) if out is not None else build / "report"
@@ -1471,7 +1534,23 @@ def build_report(build: Path | str | None = None, out: Path | str | None = None,
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """CLI: write the reproduction report; 1 (naming each problem) if an input is missing."""
+    """CLI: write the reproduction report; 1 (naming each problem) if an input is missing.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        ``[--build DIR] [--out DIR] [--expected DIR]``; default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        The exit status: 0 if the report was written, 1 otherwise.
+
+    Raises
+    ------
+    SystemExit
+        With status 2 for arguments argparse refuses, and 0 for ``--help``.
+    """
     import argparse
 
     p = argparse.ArgumentParser(prog="python -m resetlab.paper.report",

@@ -2,33 +2,26 @@
 
 :func:`score` measures one loop (any :class:`~resetlab.loop.DualLoop` or
 :class:`~resetlab.loop.ResetLoop`, on its own plant: the calibrated P-621.1CD model for the
-paper's cases) the way the notebooks measure the paper's cases, with their grids and library
-calls, so that the card of a paper case equals the notebooks' numbers for it:
+paper's cases) with the recipes of :mod:`resetlab.paper.measures`, the ones the notebooks
+call, with their default settings, so that the card of a paper case holds the notebooks'
+numbers for it:
 
-- **omega_b, PM, GM** (``open_loop``): :meth:`ResetLoop.margins` on 10-5000 Hz, 1500 log
-  points, refined.
-- **omega_c** (``closed_loop``): :meth:`ResetLoop.bandwidth`, ``|T_yr,1|`` leaving +-3 dB,
-  on 1-5000 Hz, 2000 log points, refined.
-- **peak |S_er,1| and peak pseudo-sensitivity** (``sensitivity``): maxima on 1-2000 Hz, 800
-  log points (quick: 250); the pseudo-sensitivity with the odd harmonics up to 9 (its peak
-  is what the notebook holds against 6 dB).
-- **80-160 Hz** (``sensitivity``): on the points of that grid in [80, 160] Hz, the
-  pseudo-sensitivity's peak and its mean (of the dB values, on a log-frequency axis: the
-  weights of ``claims._log_share``), and the two numbers the notebook's band claims report:
-  its largest excess over paper Case 1 on the same plant [dB] and the share of the band
-  where it is above Case 1 (``claims.sensitivity_excess_in_band``).
-- **resets per period, 20-300 Hz** (``multiple_reset``): simulated by
-  :func:`resetlab.experiment.measure_responses` on 60 log points (quick: 12), amplitude 1,
-  settle 0.15 s, at 30 us; predicted (the pseudo-sensitivity's ``resets_per_period``, 9
-  harmonics) at the same coherent frequencies; for each the largest count and the band of
-  the scan where it exceeds 2, and the share of the scan where the two agree.
-- **Table VII** (``tracking``): RMS of ``e = r - y_m`` of triangles at its nine frequencies
-  on the tracking notebook's default virtual stage (:func:`tracking_stage`: the recorded
-  :mod:`resetlab.paper.virtual_stage`, the actuator's hysteresis and white sensor noise;
-  settle 0.2 s, at least 2 periods and 0.2 s, noise seed 20260101).
+- **omega_b, PM, GM** and **omega_c**: :func:`~resetlab.paper.measures.margins` and
+  :func:`~resetlab.paper.measures.bandwidth` (the ``open_loop`` and ``closed_loop``
+  notebooks).
+- **peak |S_er,1| and peak pseudo-sensitivity**, and in **80-160 Hz** the pseudo-sensitivity's
+  peak, its log-frequency mean, its largest excess over paper Case 1 on the same plant and
+  the share of the band above it: :func:`~resetlab.paper.measures.pseudo_sensitivity` and
+  :func:`~resetlab.paper.measures.band_measures` (``sensitivity``).
+- **resets per period, 20-300 Hz**, simulated and predicted, the band of the scan where
+  each exceeds 2 and the share where they agree: :func:`~resetlab.paper.measures.resets_scan`
+  (``multiple_reset``).
+- **Table VII**: the RMS of ``e = r - y_m`` of triangles at its nine frequencies on the
+  tracking notebook's default virtual stage (:func:`tracking_stage`: the recorded
+  :mod:`resetlab.paper.virtual_stage`, the actuator's hysteresis and white sensor noise).
 
-``quick`` shrinks exactly what the notebooks' ``quick`` shrinks (the sensitivity grid and the
-resets scan; the margin, bandwidth and tracking runs are the same) and the robustness grid
+``quick`` shrinks what the notebooks' ``quick`` shrinks (the sensitivity grid and the resets
+scan; the margin, bandwidth and tracking runs are the same) and the robustness grid
 (3 x 3 x 3 plants instead of 5 x 5 x 5).
 
 **Robustness.** The controller is kept fixed, as a real controller is, and the plant varied:
@@ -57,13 +50,10 @@ side-by-side table and writes ``<DIR>/results/scorecard_cards.csv`` and
 
 **The scorecard notebook** (``notebooks/scorecard.ipynb``) does the same for one controller
 file (:func:`resolve_spec`: by default Case 8, :data:`DEFAULT_SPEC` of the ``design``
-notebook in the same output folder), writing the same two files, and checks its own
-targets: :func:`agreement_rows` (each paper case's card minus the ``open_loop``,
-``closed_loop``, ``tracking`` and ``multiple_reset`` notebooks' results for it: 0 when the
-scorecard measures as they do) and, for the default controller only,
-:func:`default_spec_rows` (Case 8's card against the ``design`` notebook's results and its
-constraints). ``results/scorecard.csv`` is that notebook's results file (the stem's), not
-the cards.
+notebook in the same output folder), writing the same two files, and checks the design's
+constraints on its card (:func:`constraint_rows`) and, for the default controller,
+:func:`default_spec_rows` (Case 8's card against the ``design`` notebook's results).
+``results/scorecard.csv`` is that notebook's results file (the stem's), not the cards.
 """
 
 from __future__ import annotations
@@ -71,7 +61,6 @@ from __future__ import annotations
 import builtins
 import csv
 import functools
-import json
 import math
 import numbers
 from collections.abc import Callable, Mapping, Sequence
@@ -82,16 +71,25 @@ import control as ct
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import experiment
 from .._validate import describe
 from ..loop import DualLoop, ResetLoop, UnstableLoopError
 from ..plant import ModalPlant
 from ..sim import DiscreteLoop, discretise
 from ..sweep import plant_grid
-from ..units import hz_to_rad, mag_to_db, rad_to_deg, rad_to_hz
+from ..units import mag_to_db, rad_to_deg, rad_to_hz
 from .autodesign import GM_MIN_DB, PM_MIN_DEG, S_PEAK_MAX_DB
 from .cases import SAMPLE_TIME, paper_case
-from .claims import _log_share, _log_widths
+from .measures import (
+    BAND_HZ,
+    N_HARMONICS,
+    SCAN_GRID,
+    band_measures,
+    bandwidth,
+    margins,
+    pseudo_sensitivity,
+    resets_scan,
+)
+from .results import read_results, result
 from .virtual_stage import DEFAULT_MODEL, TABLE_VII_HZ, VirtualStage, load_virtual_stage
 
 __all__ = [
@@ -107,23 +105,14 @@ __all__ = [
     "write_scorecards_csv",
     "score_beside_cases",
     "DEFAULT_SPEC",
-    "AGREEMENT",
     "DEFAULT_SPEC_ARTEFACT",
     "resolve_spec",
-    "check_inputs",
-    "agreement_rows",
+    "constraint_rows",
     "default_spec_rows",
     "main",
 ]
 
-# -- the notebooks' settings (each tagged with the notebook whose parameters cell it copies) -
-MARGIN_GRID_HZ = (10.0, 5000.0, 1500)  # open_loop: f_min_hz, f_max_hz, n_points
-BANDWIDTH_GRID_HZ = (1.0, 5000.0, 2000)  # closed_loop
-SENSITIVITY_GRID_HZ = (1.0, 2000.0, 800, 250)  # sensitivity: ..., n_points, quick points
-N_HARMONICS = 9  # sensitivity: n_harmonics
-BAND_HZ = (80.0, 160.0)  # sensitivity: the band of Sec. IV-B
-SCAN_HZ = (20.0, 300.0, 60, 12)  # multiple_reset: f_scan_min_hz, f_scan_max_hz, n_scan, quick
-SCAN_AMPLITUDE, SCAN_SETTLE_S = 1.0, 0.15  # multiple_reset: amplitude_um, settle_s
+# -- the robustness grid ----------------------------------------------------------------------
 #: Relative half-ranges of the plant variations: first resonance, delay, gain.
 VARIATION = {"resonance": 0.10, "delay": 0.20, "gain": 0.20}
 GRID_POINTS = (5, 3)  # points per varied parameter: full, quick
@@ -132,7 +121,19 @@ GRID_POINTS = (5, 3)  # points per varied parameter: full, quick
 # -- results ------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class ScorecardRow:
-    """One tidy row of a scorecard: quantity, value, unit (``1`` for a count or share), note."""
+    """One tidy row of a scorecard.
+
+    Attributes
+    ----------
+    quantity : str
+        What the row measures (``omega_b``, ``rms_error_at_100hz``, ...).
+    value : float
+        Its value, in ``unit``.
+    unit : str
+        ``Hz``, ``deg``, ``dB``, ``um``, or ``1`` for a count or share.
+    note : str
+        How it was measured, or where.
+    """
 
     quantity: str
     value: float
@@ -230,7 +231,19 @@ class Robustness:
         return float(getattr(self.variants[i], field)), i
 
     def label(self, index: int | None) -> str:
-        """``"resonance x0.9, delay x1.2, gain x1.2"`` for plant ``index`` ("" if unknown)."""
+        """How plant ``index`` varies the nominal one, in words.
+
+        Parameters
+        ----------
+        index : int or None
+            The plant's index in :attr:`variants` (None: no plant).
+
+        Returns
+        -------
+        str
+            ``"resonance x0.9, delay x1.2, gain x1.2"`` for a grid plant, ``"plant 3"`` for a
+            plant given by the caller, ``""`` for None.
+        """
         if index is None or self.scales[index] is None:
             return "" if index is None else f"plant {index}"
         r, d, g = self.scales[index]
@@ -334,7 +347,7 @@ class Scorecard:
         return rows
 
     def _reset_rows(self) -> list[ScorecardRow]:
-        rows = []
+        rows, scan = [], f"{SCAN_GRID.f_min_hz:g}-{SCAN_GRID.f_max_hz:g}"
         for kind, top, band in (("predicted", self.predicted_resets_max,
                                  self.predicted_resets_band_hz),
                                 ("simulated", self.simulated_resets_max,
@@ -342,7 +355,7 @@ class Scorecard:
             lo, hi = band if band is not None else (math.nan, math.nan)
             note = "none" if band is None else f"{lo:.0f}-{hi:.0f} Hz"
             rows += [ScorecardRow(f"max_{kind}_resets_per_period", top, "1",
-                                  f"{SCAN_HZ[0]:g}-{SCAN_HZ[1]:g} Hz; more than 2 at {note}"),
+                                  f"{scan} Hz; more than 2 at {note}"),
                      ScorecardRow(f"{kind}_multiple_resets_from", lo, "Hz", "nan: none"),
                      ScorecardRow(f"{kind}_multiple_resets_to", hi, "Hz", "nan: none")]
         rows.append(ScorecardRow("share_agreeing", self.resets_share_agreeing, "1",
@@ -482,73 +495,53 @@ def _nominal(loop: object, plant) -> ResetLoop:
     return loop
 
 
-def _hz_grid(lo: float, hi: float, n: int) -> NDArray[np.float64]:
-    return np.geomspace(lo, hi, n)
-
-
 def _margin_fields(loop: ResetLoop) -> dict:
-    """omega_b, PM, GM (open_loop notebook) and omega_c (closed_loop notebook)."""
-    m = loop.margins(hz_to_rad(_hz_grid(*MARGIN_GRID_HZ)))
-    w_c = loop.bandwidth(hz_to_rad(_hz_grid(*BANDWIDTH_GRID_HZ)))
+    """omega_b, PM, GM and omega_c (:func:`~resetlab.paper.measures.margins` and
+    :func:`~resetlab.paper.measures.bandwidth`)."""
+    m = margins(loop)
     return {"omega_b_hz": float(rad_to_hz(m.omega_b)),
             "pm_deg": float(rad_to_deg(m.phase_margin)),
-            "gm_db": float(mag_to_db(m.gain_margin)), "omega_c_hz": float(rad_to_hz(w_c))}
+            "gm_db": float(mag_to_db(m.gain_margin)),
+            "omega_c_hz": float(rad_to_hz(bandwidth(loop)))}
 
 
 def _sensitivity_fields(loop: ResetLoop, quick: bool) -> dict:
-    """Peaks and the 80-160 Hz band (sensitivity notebook: its grid, harmonics and band)."""
-    lo, hi, n, n_quick = SENSITIVITY_GRID_HZ
-    f_hz = _hz_grid(lo, hi, n_quick if quick else n)
-    ps = loop.pseudo_sensitivity(hz_to_rad(f_hz), N_HARMONICS)
-    band = (f_hz >= BAND_HZ[0]) & (f_hz <= BAND_HZ[1])  # claims._band
-    db = mag_to_db(ps.magnitude[band])
-    excess, share = _excess_over_case1(loop.plant, f_hz, band, db)
+    """Peaks and the 80-160 Hz band (:func:`~resetlab.paper.measures.pseudo_sensitivity`,
+    :func:`~resetlab.paper.measures.band_measures` against paper Case 1 on the same plant)."""
+    f_hz, ps = pseudo_sensitivity(loop, quick=quick)
+    b = band_measures(f_hz, ps.magnitude, _case1_magnitude(loop.plant, quick))
     return {"peak_s_er1_db": float(mag_to_db(np.max(np.abs(ps.S[0])))),
             "peak_pseudo_db": float(mag_to_db(np.max(ps.magnitude))),
-            "band_peak_db": float(db.max()),
-            "band_mean_db": float(np.average(db, weights=_log_widths(f_hz[band]))),
-            "band_excess_db": excess, "band_share_above": share}
+            "band_peak_db": b.peak_db, "band_mean_db": b.mean_db,
+            "band_excess_db": b.excess_db, "band_share_above": b.share_above}
 
 
-def _excess_over_case1(plant, f_hz: NDArray, band: NDArray, db: NDArray) -> tuple[float, float]:
-    """Largest excess [dB] over paper Case 1 on ``plant`` in the band, and the share above it
-    (claims.sensitivity_excess_in_band's numbers); nan where Case 1 cannot be built there."""
+def _case1_magnitude(plant, quick: bool) -> NDArray | None:
+    """Paper Case 1's pseudo-sensitivity magnitude on ``plant`` (None where Case 1 cannot be
+    built there: no DC gain for the NRC, or unstable)."""
     try:
         base = paper_case(1, plant)
-    except (TypeError, ValueError):  # no DC gain for the NRC, or Case 1 unstable on it
-        return math.nan, math.nan
-    ex = db - mag_to_db(base.pseudo_sensitivity(hz_to_rad(f_hz), N_HARMONICS).magnitude[band])
-    return float(ex.max()), _log_share(ex > 0, f_hz[band])
-
-
-def _band_of(f_hz: NDArray, mask: NDArray) -> tuple[float, float] | None:
-    sel = f_hz[mask]
-    return (float(sel.min()), float(sel.max())) if sel.size else None
+    except (TypeError, ValueError):
+        return None
+    return pseudo_sensitivity(base, quick=quick)[1].magnitude
 
 
 def _reset_fields(loop: ResetLoop, dl: DiscreteLoop, quick: bool) -> tuple[NDArray, dict]:
     """Resets per period over 20-300 Hz, simulated (on ``dl``, the loop discretised) and
-    predicted (multiple_reset notebook)."""
-    lo, hi, n, n_quick = SCAN_HZ
-    f_scan = _hz_grid(lo, hi, n_quick if quick else n)
-    (m,) = experiment.measure_responses([dl], hz_to_rad(f_scan),
-                                        amplitude=SCAN_AMPLITUDE, settle=SCAN_SETTLE_S)
-    pred = loop.pseudo_sensitivity(m.omega, N_HARMONICS).resets_per_period
-    f_m = rad_to_hz(m.omega)
-    agree = (math.nan if loop.reset is None
-             else float(np.mean(np.isclose(m.resets_per_period, pred))))
-    return m.omega, {
-        "predicted_resets_max": float(pred.max()),
-        "predicted_resets_band_hz": _band_of(f_m, pred > 2),
-        "simulated_resets_max": float(m.resets_per_period.max()),
-        "simulated_resets_band_hz": _band_of(f_m, m.multiple_resets),
-        "resets_share_agreeing": agree}
+    predicted (:func:`~resetlab.paper.measures.resets_scan`)."""
+    (scan,) = resets_scan([loop], [dl], quick=quick)
+    return scan.measured.omega, {
+        "predicted_resets_max": float(scan.predicted.max()),
+        "predicted_resets_band_hz": scan.predicted_band_hz,
+        "simulated_resets_max": float(scan.simulated.max()),
+        "simulated_resets_band_hz": scan.simulated_band_hz,
+        "resets_share_agreeing": scan.share_agreeing}
 
 
 def _table_vii(dl: DiscreteLoop, stage: VirtualStage) -> tuple[float, ...]:
-    """Table VII of the discretised loop ``dl`` on ``stage``, as the tracking notebook
-    computes it."""
-    return tuple(stage.rms(dl, f) for f in TABLE_VII_HZ)
+    """Table VII of the discretised loop ``dl`` on ``stage``
+    (:meth:`~resetlab.paper.virtual_stage.VirtualStage.table`)."""
+    return tuple(float(v) for v in stage.table({0: dl})[0])
 
 
 def tracking_stage(model: str = DEFAULT_MODEL) -> VirtualStage:
@@ -627,8 +620,7 @@ def _variant_plants(plant, robustness, quick: bool) -> tuple[list | None, list |
                     f"got {describe(robustness)}")
 
 
-def _score_variant(plant, *, loop: ResetLoop, omega: NDArray, omega_resets: NDArray
-                   ) -> VariantScore:
+def _score_variant(plant, *, loop: ResetLoop, omega_resets: NDArray) -> VariantScore:
     """The robustness measures of the controller of ``loop`` around ``plant`` (picklable:
     module level, used through :func:`functools.partial`)."""
     varied = _rebuild(loop, plant)
@@ -637,7 +629,7 @@ def _score_variant(plant, *, loop: ResetLoop, omega: NDArray, omega_resets: NDAr
     except UnstableLoopError:
         return VariantScore(False, math.nan, math.nan, math.nan, math.nan)
     try:
-        m = varied.margins(omega)
+        m = margins(varied)
     except ValueError as exc:  # e.g. no 0 dB crossing on the grid
         return VariantScore(True, math.nan, math.nan, math.nan, math.nan, str(exc))
     resets = varied.pseudo_sensitivity(omega_resets, N_HARMONICS).resets_per_period
@@ -647,8 +639,7 @@ def _score_variant(plant, *, loop: ResetLoop, omega: NDArray, omega_resets: NDAr
 
 def _robustness(loop: ResetLoop, plants: list, scales: list, omega_resets: NDArray,
                 map: Callable) -> Robustness:
-    f = functools.partial(_score_variant, loop=loop,
-                          omega=hz_to_rad(_hz_grid(*MARGIN_GRID_HZ)), omega_resets=omega_resets)
+    f = functools.partial(_score_variant, loop=loop, omega_resets=omega_resets)
     out = list(map(f, plants))
     if len(out) != len(plants):
         raise ValueError(f"map returned {len(out)} results for {len(plants)} plants")
@@ -787,15 +778,8 @@ def write_scorecards_csv(cards: Mapping[str, Scorecard], path: Path | str) -> Pa
 #: The scorecard notebook's default controller, inside its output folder: Case 8, as the
 #: ``design`` notebook writes it there.
 DEFAULT_SPEC = "results/design_case8.json"
-#: Artefact of the targets that check each paper case's card against the notebooks' results.
-AGREEMENT = "scorecard vs notebooks"
 #: Artefact of the targets that hold only for the default controller, Case 8.
 DEFAULT_SPEC_ARTEFACT = "Case 8 (default spec)"
-#: The notebooks a paper case's card is compared with, and the measures each gives.
-AGREEMENT_SOURCES = {"open_loop": "omega_b, PM, GM (Table VI)",
-                     "closed_loop": "omega_c (Table VI)",
-                     "tracking": "Table VII and its calibration",
-                     "multiple_reset": "resets per period over 20-300 Hz"}
 
 
 def resolve_spec(spec_path: str, out_dir: Path | str) -> Path:
@@ -843,60 +827,8 @@ def resolve_spec(spec_path: str, out_dir: Path | str) -> Path:
     return path
 
 
-def check_inputs(out_dir: Path | str, *, quick: bool, design: bool) -> None:
-    """Check, before any scoring, that the scorecard notebook's targets can be compared.
-
-    The results of the notebooks :func:`agreement_rows` compares with must be in
-    ``out_dir``, ``multiple_reset``'s from a run in the same mode as ``quick`` (its
-    20-300 Hz scan has 60 points, 12 when quick), and, when ``design``, the ``design``
-    notebook's results (:func:`default_spec_rows`).
-
-    Parameters
-    ----------
-    out_dir : path
-        The notebook's output folder.
-    quick : bool
-        The mode the cards will be scored in.
-    design : bool
-        Whether the default controller's targets (Case 8) will be compared too.
-
-    Raises
-    ------
-    TypeError
-        If ``quick`` or ``design`` is not a bool.
-    FileNotFoundError
-        If a notebook's results (or the executed ``multiple_reset``) are missing, naming
-        the file and the notebook to run.
-    ValueError
-        If ``multiple_reset`` ran in the other mode.
-    """
-    for name, value in (("quick", quick), ("design", design)):
-        if not isinstance(value, bool):
-            raise TypeError(f"{name} must be a bool; got {describe(value)}")
-    out = Path(out_dir)
-    if not out.is_dir():
-        raise FileNotFoundError(f"{out} is not a folder: the scorecard reads the notebooks' "
-                                "results from their output folder (results/<stem>.csv)")
-    for stem in (*AGREEMENT_SOURCES, *(("design",) if design else ())):
-        _notebook_results(out, stem)
-    _check_mode(out, quick)
-
-
-def _check_mode(out: Path, quick: bool) -> None:
-    theirs = _notebook_quick(out, "multiple_reset")
-    if theirs != quick:
-        n = SCAN_HZ[3] if theirs else SCAN_HZ[2]
-        raise ValueError(
-            f"results/multiple_reset.csv in {out} comes from a run with quick={theirs} (its "
-            f"20-300 Hz scan has {n} points) and the cards are scored with quick={quick}: "
-            "their resets per period cannot be compared; run multiple_reset and the "
-            "scorecard in one mode")
-
-
 def _notebook_results(out: Path, stem: str) -> dict:
     """``{key: ResultRow}`` of ``<out>/results/<stem>.csv``."""
-    from .results import read_results
-
     path = out / "results" / f"{stem}.csv"
     if not path.is_file():
         raise FileNotFoundError(
@@ -913,156 +845,58 @@ def _notebook_value(results: dict, key: tuple[str, int, str], stem: str) -> floa
     return results[key].value
 
 
-def _notebook_quick(out: Path, stem: str) -> bool:
-    """The ``quick`` a notebook's results in ``out`` were made with (its executed copy's
-    papermill parameters; the notebook's default when not given)."""
-    from .runner import declared_parameters
+def constraint_rows(card: Scorecard, artefact: str, case: int = 8) -> list:
+    """The automatic design's constraints checked on a card, as verdicts (1: holds).
 
-    path = out / "notebooks" / f"{stem}.ipynb"
-    if not path.is_file():
-        raise FileNotFoundError(
-            f"no executed {stem} notebook at {path}: the scorecard reads from it whether "
-            f"results/{stem}.csv comes from a quick run; run {stem} with the runner into the "
-            f"same output folder (make nb-{stem})")
-    meta = json.loads(path.read_text(encoding="utf-8")).get("metadata", {}).get("papermill")
-    if meta is None:
-        raise ValueError(f"{path} holds no papermill metadata: run {stem} with the runner "
-                         "(python -m resetlab.paper.runner), which records its parameters")
-    return bool(meta.get("parameters", {}).get("quick", declared_parameters(stem)["quick"]))
-
-
-def _paper_cards(cards: Mapping[str, Scorecard]) -> dict[int, Scorecard]:
-    cards = _check_cards(cards)
-    missing = [f"Case {k}" for k in range(1, 8) if f"Case {k}" not in cards]
-    if missing:
-        raise ValueError(f"cards must hold the paper's 'Case 1' ... 'Case 7' "
-                         f"(score_beside_cases); missing {missing}")
-    return {k: cards[f"Case {k}"] for k in range(1, 8)}
-
-
-def agreement_rows(cards: Mapping[str, Scorecard], out_dir: Path | str) -> list:
-    """The card of each paper case against the notebooks' own results for it.
-
-    For Cases 1-7: the card's omega_b, PM and GM minus ``open_loop``'s Table VI values,
-    its omega_c minus ``closed_loop``'s, the largest relative difference of its nine
-    Table VII RMS errors to ``tracking``'s; for the cases ``multiple_reset`` scans (4-7),
-    its largest simulated and predicted resets per period over 20-300 Hz and the share of
-    the scan where they agree, minus the notebook's; and (case 0) the relative difference of
-    the triangle amplitude and sensor noise to ``tracking``'s calibration. Each is 0 when
-    the scorecard measures as the notebooks do (module docstring).
+    PM >= 60 deg, GM >= 6 dB, peak ``|S_er,1|`` <= 6 dB (on the sensitivity grid), and at
+    most two resets per period over 20-300 Hz, simulated and predicted (no frequency of the
+    scan with more than two).
 
     Parameters
     ----------
-    cards : mapping of str to Scorecard
-        Holding ``"Case 1"`` ... ``"Case 7"`` (:func:`score_beside_cases`).
-    out_dir : path
-        The folder holding the notebooks' ``results/`` (and ``notebooks/``, whose executed
-        ``multiple_reset`` says whether its scan was quick).
+    card : Scorecard
+        The controller's card.
+    artefact : str
+        The rows' artefact (:data:`DEFAULT_SPEC_ARTEFACT` for Case 8).
+    case : int
+        The rows' case number.
 
     Returns
     -------
     list of resetlab.paper.results.ResultRow
-        Artefact :data:`AGREEMENT`; quantities ``<measure>_difference`` in the measure's
-        unit, ``..._relative_difference`` and the reset rows in ``1``.
+        Five verdicts.
 
     Raises
     ------
-    TypeError, ValueError
-        If ``cards`` is not a mapping of str to Scorecard or lacks a paper case; if a
-        notebook's results lack a row compared; if ``multiple_reset`` ran in another mode
-        than the cards (its 20-300 Hz scan has 60 points, 12 when quick).
-    FileNotFoundError
-        If a notebook's results (or the executed ``multiple_reset``) are not in ``out_dir``.
+    TypeError
+        If ``card`` is not a Scorecard.
     """
-    paper = _paper_cards(cards)
-    out = Path(out_dir)
-    res = {stem: _notebook_results(out, stem) for stem in AGREEMENT_SOURCES}
-    rows = []
-    for k, card in paper.items():
-        rows += _margin_agreement(k, card, res["open_loop"], res["closed_loop"])
-        rows.append(_tracking_agreement(k, card, res["tracking"]))
-    rows += _calibration_agreement(paper[1], res["tracking"])
-    rows += _reset_agreement(paper, res["multiple_reset"], out)
-    return rows
-
-
-_DIGITS = {"Hz": "4f", "deg": "4f", "dB": "4f"}
-
-
-def _margin_agreement(k: int, card: Scorecard, ol: dict, cl: dict) -> list:
-    from .results import result
-
-    rows = []
-    for q, ours, stem, res in (("omega_b", card.omega_b_hz, "open_loop", ol),
-                               ("pm", card.pm_deg, "open_loop", ol),
-                               ("gm", card.gm_db, "open_loop", ol),
-                               ("omega_c", card.omega_c_hz, "closed_loop", cl)):
-        theirs = _notebook_value(res, ("Table VI", k, q), stem)
-        unit = {"omega_b": "Hz", "pm": "deg", "gm": "dB", "omega_c": "Hz"}[q]
-        rows.append(result(AGREEMENT, k, f"{q}_difference", ours - theirs, unit,
-                           f"card {ours:.{_DIGITS[unit]}} {unit}, {stem} notebook (Table VI) "
-                           f"{theirs:.{_DIGITS[unit]}} {unit}"))
-    return rows
-
-
-def _tracking_agreement(k: int, card: Scorecard, tr: dict) -> object:
-    from .results import result
-
-    theirs = [_notebook_value(tr, ("Table VII", k, f"rms_error_at_{f:g}hz"), "tracking")
-              for f in TABLE_VII_HZ]
-    rel = [abs(o / t - 1.0) for o, t in zip(card.rms_um, theirs, strict=True)]
-    i = int(np.argmax(rel))
-    return result(AGREEMENT, k, "rms_error_max_relative_difference", rel[i], "1",
-                  f"largest over the nine Table VII cells, at {TABLE_VII_HZ[i]:g} Hz: card "
-                  f"{card.rms_um[i]:.6g} um, tracking notebook {theirs[i]:.6g} um")
-
-
-def _calibration_agreement(card: Scorecard, tr: dict) -> list:
-    from .results import result
-
-    rows = []
-    for q, ours in (("triangle_amplitude", card.triangle_amplitude_um),
-                    ("noise_std", card.noise_std_um),
-                    ("hysteresis_width_ratio", card.hysteresis_width_ratio)):
-        theirs = _notebook_value(tr, ("calibration", 1, q), "tracking")
-        diff = abs(ours - theirs) / abs(theirs) if theirs else abs(ours - theirs)
-        rows.append(result(AGREEMENT, 0, f"{q}_relative_difference", diff,
-                           "1", f"every card's (tracking_stage) {ours:.6g}, tracking "
-                           f"notebook's {theirs:.6g}"))
-    return rows
-
-
-def _reset_agreement(paper: dict[int, Scorecard], mr: dict, out: Path) -> list:
-    from .results import result
-
-    scanned = sorted({case for (art, case, _) in mr if art == "resets_scan" and case in paper})
-    modes = {c.quick for c in paper.values()}
-    if len(modes) != 1:
-        raise ValueError("cards: the paper cases were scored in different modes (quick and "
-                         "not); score them together (score_beside_cases)")
-    _check_mode(out, modes.pop())
-    rows = []
-    for k in scanned:
-        card = paper[k]
-        for q, ours in (("max_simulated_resets_per_period", card.simulated_resets_max),
-                        ("max_predicted_resets_per_period", card.predicted_resets_max),
-                        ("share_agreeing", card.resets_share_agreeing)):
-            theirs = _notebook_value(mr, ("resets_scan", k, q), "multiple_reset")
-            rows.append(result(AGREEMENT, k, f"{q}_difference", ours - theirs, "1",
-                               f"card {ours:.4g}, multiple_reset notebook {theirs:.4g} "
-                               f"({SCAN_HZ[0]:g}-{SCAN_HZ[1]:g} Hz)"))
-    return rows
+    if not isinstance(card, Scorecard):
+        raise TypeError(f"card must be a Scorecard; got {describe(card)}")
+    band = f"over {SCAN_GRID.f_min_hz:g}-{SCAN_GRID.f_max_hz:g} Hz"
+    checks = (
+        ("pm_at_least_60deg", card.pm_deg >= PM_MIN_DEG,
+         f"PM {card.pm_deg:.2f} deg, bound {PM_MIN_DEG:g} deg"),
+        ("gm_at_least_6db", card.gm_db >= GM_MIN_DB,
+         f"GM {card.gm_db:.2f} dB, bound {GM_MIN_DB:g} dB"),
+        ("peak_s_er1_at_most_6db", card.peak_s_er1_db <= S_PEAK_MAX_DB,
+         f"peak |S_er,1| {card.peak_s_er1_db:.2f} dB on the sensitivity grid, bound "
+         f"{S_PEAK_MAX_DB:g} dB"),
+        ("simulated_resets_at_most_2_per_period", card.simulated_resets_max <= 2.0,
+         f"largest simulated count {card.simulated_resets_max:g} {band}"),
+        ("predicted_resets_at_most_2_per_period", card.predicted_resets_max <= 2.0,
+         f"largest predicted count {card.predicted_resets_max:g} {band}, {N_HARMONICS} "
+         "harmonics"))
+    return [result(artefact, case, q, 1.0 if ok else 0.0, "verdict", note)
+            for q, ok, note in checks]
 
 
 def default_spec_rows(card: Scorecard, out_dir: Path | str) -> list:
-    """Case 8's card against the ``design`` notebook's results, and the design's constraints
-    checked on the card.
+    """Case 8's card against the ``design`` notebook's results, and its constraint verdicts.
 
     The card's omega_b, PM and GM minus ``results/design.csv``'s (the design's refined
-    check); and, as verdicts (1: holds), PM >= 60 deg, GM >= 6 dB, peak ``|S_er,1|`` <= 6 dB
-    (on the sensitivity notebook's grid), and at most two resets per period over 20-300 Hz,
-    simulated and predicted (no frequency of the scan with more than two). Meaningful only
-    for the default controller (:data:`DEFAULT_SPEC`, the design notebook's Case 8).
+    check), then :func:`constraint_rows`. Meaningful only for the default controller
+    (:data:`DEFAULT_SPEC`, the design notebook's Case 8).
 
     Parameters
     ----------
@@ -1085,8 +919,6 @@ def default_spec_rows(card: Scorecard, out_dir: Path | str) -> list:
     ValueError
         If it lacks a row compared.
     """
-    from .results import result
-
     if not isinstance(card, Scorecard):
         raise TypeError(f"card must be a Scorecard; got {describe(card)}")
     design = _notebook_results(Path(out_dir), "design")
@@ -1097,23 +929,7 @@ def default_spec_rows(card: Scorecard, out_dir: Path | str) -> list:
         rows.append(result(DEFAULT_SPEC_ARTEFACT, 8, f"{q}_difference_to_design",
                            ours - theirs, unit, f"card {ours:.4f} {unit}, design notebook "
                            f"{theirs:.4f} {unit} (refined on its own grid)"))
-    band = f"over {SCAN_HZ[0]:g}-{SCAN_HZ[1]:g} Hz"
-    checks = (
-        ("pm_at_least_60deg", card.pm_deg >= PM_MIN_DEG,
-         f"PM {card.pm_deg:.2f} deg, bound {PM_MIN_DEG:g} deg"),
-        ("gm_at_least_6db", card.gm_db >= GM_MIN_DB,
-         f"GM {card.gm_db:.2f} dB, bound {GM_MIN_DB:g} dB"),
-        ("peak_s_er1_at_most_6db", card.peak_s_er1_db <= S_PEAK_MAX_DB,
-         f"peak |S_er,1| {card.peak_s_er1_db:.2f} dB on the sensitivity grid, bound "
-         f"{S_PEAK_MAX_DB:g} dB"),
-        ("simulated_resets_at_most_2_per_period", card.simulated_resets_max <= 2.0,
-         f"largest simulated count {card.simulated_resets_max:g} {band}"),
-        ("predicted_resets_at_most_2_per_period", card.predicted_resets_max <= 2.0,
-         f"largest predicted count {card.predicted_resets_max:g} {band}, {N_HARMONICS} "
-         "harmonics"))
-    rows += [result(DEFAULT_SPEC_ARTEFACT, 8, q, 1.0 if ok else 0.0, "verdict", note)
-             for q, ok, note in checks]
-    return rows
+    return rows + constraint_rows(card, DEFAULT_SPEC_ARTEFACT)
 
 
 # -- command line -------------------------------------------------------------------------------
@@ -1154,7 +970,20 @@ def score_beside_cases(specs: Sequence[Path | str] = (), *, quick: bool = False,
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """CLI: score controller files beside the paper's seven cases; 2 for bad arguments."""
+    """CLI: score controller files beside the paper's seven cases.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments (default ``sys.argv[1:]``): ``SPEC.json ... [--out DIR] [--workers N |
+        --scheduler ADDRESS] [--quick]``.
+
+    Returns
+    -------
+    int
+        0, or 2 for a bad controller file, an unstable controller or a file error (the
+        message printed); argparse exits with 2 for bad arguments.
+    """
     import argparse
 
     from ..plotting import save_figure
