@@ -1,12 +1,12 @@
-"""The core's docstrings: numpydoc layout, every parameter documented, examples that run.
+"""The docstrings: numpydoc layout, every parameter documented, examples that run.
 
 In the spirit of python-control's ``doc/test_docstrings.py``: every public callable of
-the core modules (the names in each module's ``__all__`` and the public methods of the
-classes there; :mod:`resetlab.paper` and :mod:`resetlab.plotting` are not the core) has
-a docstring that starts with a one-line summary, a ``Parameters`` section naming every
-parameter of its signature (``self``/``cls`` and ``*args``/``**kwargs`` aside) and a
-``Returns`` section unless it returns None; the main public functions have an
-``Examples`` section; and every example of the core runs as a doctest.
+the core modules, of :mod:`resetlab.plotting` and of the reproduction suite
+:mod:`resetlab.paper` (the names in each module's ``__all__`` and the public methods of
+the classes there) has a docstring that starts with a one-line summary, a ``Parameters``
+section naming every parameter of its signature (``self``/``cls`` and ``*args``/``**kwargs``
+aside) and a ``Returns`` section unless it returns None; the main public functions have an
+``Examples`` section; and every example of these modules runs as a doctest.
 
 numpydoc is not a dependency: the sections are found by plain parsing (a title line
 underlined with dashes).
@@ -49,7 +49,28 @@ CORE_MODULES = (
     "resetlab.sim.kernel",
     "resetlab.sim.run",
 )
-NOT_CORE = ("resetlab.paper", "resetlab.plotting")
+#: The plotting helpers and the reproduction suite, checked as the core is.
+SUITE_MODULES = (
+    "resetlab.plotting",
+    "resetlab.paper",
+    "resetlab.paper.autodesign",
+    "resetlab.paper.calibration",
+    "resetlab.paper.cases",
+    "resetlab.paper.claims",
+    "resetlab.paper.compare",
+    "resetlab.paper.designs",
+    "resetlab.paper.figures",
+    "resetlab.paper.measures",
+    "resetlab.paper.report",
+    "resetlab.paper.results",
+    "resetlab.paper.runner",
+    "resetlab.paper.scorecard",
+    "resetlab.paper.spec",
+    "resetlab.paper.stage",
+    "resetlab.paper.tuning",
+    "resetlab.paper.virtual_stage",
+)
+MODULES = CORE_MODULES + SUITE_MODULES
 
 #: Callables that must show an Examples section (qualified by their defining module).
 NEED_EXAMPLES = (
@@ -115,13 +136,23 @@ NEED_EXAMPLES = (
     "resetlab.experiment.tracking_rms",
     "resetlab.signals.rms",
     "resetlab.signals.fourier_coefficient",
+    "resetlab.paper.cases.paper_case",
+    "resetlab.paper.stage.load_stage",
+    "resetlab.paper.spec.ControllerSpec",
+    "resetlab.paper.spec.load_spec",
+    "resetlab.paper.spec.paper_spec",
+    "resetlab.paper.autodesign.design_case8",
+    "resetlab.paper.virtual_stage.VirtualStage",
+    "resetlab.paper.virtual_stage.growth_exponent",
+    "resetlab.paper.measures.margins",
+    "resetlab.signals.log_widths",
+    "resetlab.signals.log_share",
 )
 
-
 # -- collecting the public callables ------------------------------------------------------------
-def _is_core(obj: object) -> bool:
+def _is_ours(obj: object) -> bool:
     mod = getattr(obj, "__module__", None) or ""
-    return mod.startswith("resetlab") and not mod.startswith(NOT_CORE)
+    return mod.startswith("resetlab")
 
 
 def _members(cls: type) -> list[tuple[str, object]]:
@@ -138,11 +169,11 @@ def _members(cls: type) -> list[tuple[str, object]]:
 def _public_callables() -> dict[str, tuple[object, str]]:
     """``qualified name -> (object, kind)`` with kind in function, class, method, property."""
     found: dict[str, tuple[object, str]] = {}
-    for modname in CORE_MODULES:
+    for modname in MODULES:
         module = importlib.import_module(modname)
-        for name in module.__all__:
+        for name in getattr(module, "__all__", ()):  # resetlab.paper.compare has none
             obj = getattr(module, name)
-            if inspect.ismodule(obj) or not callable(obj) or not _is_core(obj):
+            if inspect.ismodule(obj) or not callable(obj) or not _is_ours(obj):
                 continue
             qual = f"{obj.__module__}.{obj.__qualname__}"
             if qual in found:
@@ -244,10 +275,12 @@ def _dataclass_fields(obj: object) -> set[str]:
 
 
 # -- tests ------------------------------------------------------------------------------------
-def test_the_walk_finds_the_core():
+def test_the_walk_finds_the_core_and_the_suite():
     assert len(PUBLIC) > 100
     assert "resetlab.loop.ResetLoop.pseudo_sensitivity" in PUBLIC
-    assert not [q for q in PUBLIC if q.startswith(NOT_CORE)]
+    for modname in SUITE_MODULES:  # the package and compare define no callables of their own
+        if modname not in ("resetlab.paper", "resetlab.paper.compare"):
+            assert [q for q in PUBLIC if q.startswith(f"{modname}.")], f"nothing of {modname}"
     missing = [q for q in NEED_EXAMPLES if q not in PUBLIC]
     assert not missing, f"not found among the public callables: {missing}"
 
@@ -291,7 +324,7 @@ def test_examples_exist(qual):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("modname", CORE_MODULES)
+@pytest.mark.parametrize("modname", MODULES)
 def test_doctests(modname, capsys):
     module = importlib.import_module(modname)
     result = doctest.testmod(module, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE,

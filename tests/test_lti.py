@@ -80,11 +80,3 @@ def test_shaping_filter_structure():
     cs = rl.shaping_filter(rbl, hz_to_rad(200), hz_to_rad(800), 0.0, 1.0)
     w = np.geomspace(10, 1e5, 50)
     assert_allclose(cs(1j * w), rbl(1j * w), rtol=1e-6)
-
-
-def test_deprecated_frequency_response_warns_and_works():
-    sys = rl.lead_lag(30.0, 300.0)
-    w = np.geomspace(1.0, 1e4, 7)
-    with pytest.warns(DeprecationWarning, match="use resetlab.lti.evaluate"):
-        got = rl.lti.frequency_response(sys, w)
-    assert_allclose(got, rl.evaluate(sys, w), rtol=0)  # the same function

@@ -103,10 +103,3 @@ def test_gain_variation_is_small(table_ii_case):
     _, cg = table_ii_case
     g = mag_to_db(cg.hosidf(hz_to_rad(np.geomspace(1, 1e4, 300))))
     assert g.min() > -3 and g.max() < 4
-
-
-def test_deprecated_d_r_warns_and_works(table_ii_case):
-    _, cg = table_ii_case
-    with pytest.warns(DeprecationWarning, match="use CgLp.D_R"):
-        d = cg.D_r
-    assert d == cg.D_R == cg.omega_l / (cg.omega_f - cg.omega_l)  # Eq. (18)

@@ -8,7 +8,6 @@ corner ``omega_f`` for a wanted phase at a crossover in closed form.
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 
 import control as ct
@@ -86,7 +85,7 @@ class CgLp:
     omega_r : float
         Corner of the PFORE [rad/s] (Eq. 21).
     D_R : float
-        Feedthrough of the PFORE [-] (Eq. 18); ``D_r`` is its deprecated old name.
+        Feedthrough of the PFORE [-] (Eq. 18).
     k_c : float
         Gain correction [-] (Eq. 20).
 
@@ -128,12 +127,6 @@ class CgLp:
     omega_r: float
     D_R: float
     k_c: float
-
-    @property
-    def D_r(self) -> float:
-        """Deprecated alias of :attr:`D_R`."""
-        warnings.warn("CgLp.D_r is deprecated; use CgLp.D_R", DeprecationWarning, stacklevel=2)
-        return self.D_R
 
     @classmethod
     def from_corners(cls, omega_l: float, omega_f: float, gamma: float) -> "CgLp":

@@ -9,7 +9,6 @@ approximation, and the shaping filter itself (Eq. 22).
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 
 import control as ct
@@ -81,13 +80,6 @@ def evaluate(sys: object, omega: ArrayLike) -> NDArray[np.complex128]:
     if callable(sys):  # python-control LTI objects and plant objects alike
         return np.asarray(sys(1j * w), dtype=complex).reshape(w.shape)
     raise TypeError(f"sys must be a python-control LTI or callable; got {type(sys).__name__}")
-
-
-def frequency_response(sys: object, omega: ArrayLike) -> NDArray[np.complex128]:
-    """Deprecated alias of :func:`evaluate` (it clashed with ``control.frequency_response``)."""
-    warnings.warn("resetlab.lti.frequency_response is deprecated; use resetlab.lti.evaluate",
-                  DeprecationWarning, stacklevel=2)
-    return evaluate(sys, omega)
 
 
 def frd_response(data: ct.FrequencyResponseData, omega: ArrayLike) -> NDArray[np.complex128]:

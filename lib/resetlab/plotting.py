@@ -30,7 +30,22 @@ _INLINE_BACKENDS = ("inline", "module://matplotlib_inline.backend_inline")
 
 
 def bode_axes(title: str | None = None, figsize=(6.4, 5.2)):
-    """A magnitude/phase figure with a shared log Hz axis."""
+    """A magnitude/phase figure with a shared log Hz axis.
+
+    Parameters
+    ----------
+    title : str, optional
+        Title above the magnitude axes (none if empty or None).
+    figsize : tuple of float
+        Figure size (width, height) [in].
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+        The new figure.
+    axes : tuple of matplotlib.axes.Axes
+        ``(ax_mag, ax_phase)``: magnitude [dB] above phase [deg], over frequency [Hz].
+    """
     fig, (ax_m, ax_p) = plt.subplots(2, 1, sharex=True, figsize=figsize)
     ax_m.set_ylabel("Magnitude [dB]")
     ax_p.set_ylabel("Phase [deg]")
@@ -46,7 +61,26 @@ def bode_axes(title: str | None = None, figsize=(6.4, 5.2)):
 
 def magnitude_axes(title: str | None = None, ylabel: str = "Magnitude [dB]",
                    figsize=(6.4, 3.4), xlog: bool = True):
-    """A single axes with a Hz axis (log by default)."""
+    """A single axes with a Hz axis (log by default).
+
+    Parameters
+    ----------
+    title : str, optional
+        Title of the axes (none if empty or None).
+    ylabel : str
+        Label of the vertical axis.
+    figsize : tuple of float
+        Figure size (width, height) [in].
+    xlog : bool
+        Logarithmic frequency axis if True, linear otherwise.
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+        The new figure.
+    ax : matplotlib.axes.Axes
+        Its axes, frequency [Hz] horizontal.
+    """
     fig, ax = plt.subplots(figsize=figsize)
     ax.set_xlabel("Frequency [Hz]")
     ax.set_ylabel(ylabel)
@@ -64,8 +98,43 @@ def heatmap(matrix: ArrayLike, row_labels: Sequence[str], col_labels: Sequence[s
             figsize=(9.0, 4.2), col_fontsize: float = 7, col_rotation: float = 90):
     """A labelled heat map of a 2-D array (rows top to bottom), with a colour bar.
 
-    Returns ``(fig, ax)``; the image is ``ax.images[0]``. ``vmin``/``vmax`` clip the
-    colour scale (symmetric limits suit a diverging ``cmap`` such as the default).
+    Parameters
+    ----------
+    matrix : array_like
+        The values, shape ``(len(row_labels), len(col_labels))``.
+    row_labels : sequence of str
+        Tick labels of the rows, top to bottom.
+    col_labels : sequence of str
+        Tick labels of the columns, left to right.
+    title : str, optional
+        Title of the axes.
+    xlabel : str, optional
+        Label of the horizontal axis.
+    colorbar_label : str, optional
+        Label of the colour bar.
+    cmap : str
+        Matplotlib colour map name.
+    vmin, vmax : float, optional
+        Limits of the colour scale (values beyond are clipped to the end colours; symmetric
+        limits suit a diverging ``cmap`` such as the default).
+    figsize : tuple of float
+        Figure size (width, height) [in].
+    col_fontsize : float
+        Font size of the column labels [pt].
+    col_rotation : float
+        Rotation of the column labels [deg].
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+        The new figure.
+    ax : matplotlib.axes.Axes
+        Its axes; the image is ``ax.images[0]``.
+
+    Raises
+    ------
+    ValueError
+        If ``matrix`` is not 2-D with one row per row label and one column per column label.
     """
     m = np.asarray(matrix, dtype=float)
     if m.ndim != 2 or m.shape != (len(row_labels), len(col_labels)):
@@ -87,7 +156,25 @@ def heatmap(matrix: ArrayLike, row_labels: Sequence[str], col_labels: Sequence[s
 
 def plot_bode(axes, f_hz: ArrayLike, response: ArrayLike, unwrap: bool = True,
               phase: bool = True, **style) -> None:
-    """Add one complex response to Bode axes (Hz axis, dB, deg)."""
+    """Add one complex response to Bode axes (Hz axis, dB, deg).
+
+    Parameters
+    ----------
+    axes : tuple of matplotlib.axes.Axes
+        ``(ax_mag, ax_phase)``, as :func:`bode_axes` returns them (``ax_phase`` unused
+        when ``phase`` is False).
+    f_hz : array_like
+        Frequencies [Hz].
+    response : array_like
+        The complex response at ``f_hz``.
+    unwrap : bool
+        Unwrap the phase if True.
+    phase : bool
+        Draw the phase too if True.
+    **style
+        Line properties for :meth:`matplotlib.axes.Axes.plot` (``label`` only on the
+        magnitude).
+    """
     ax_m, ax_p = axes
     h = np.asarray(response)
     ax_m.plot(f_hz, mag_to_db(h), **style)
@@ -102,9 +189,24 @@ def plot_measured(axes, f_hz: ArrayLike, response: ArrayLike, flagged: ArrayLike
     """Add measured points of one complex response to Bode axes (markers, no line).
 
     Points where ``flagged`` is True (e.g. more than two resets per period) are
-    drawn as crosses, the others as open ``marker`` symbols; ``axes`` is
-    ``(ax_mag, ax_phase)`` (``ax_phase`` unused when ``phase`` is False). The
-    phase is unwrapped.
+    drawn as crosses, the others as open ``marker`` symbols. The phase is unwrapped.
+
+    Parameters
+    ----------
+    axes : tuple of matplotlib.axes.Axes
+        ``(ax_mag, ax_phase)`` (``ax_phase`` unused when ``phase`` is False).
+    f_hz : array_like
+        Frequencies of the points [Hz].
+    response : array_like
+        The measured complex response at ``f_hz``.
+    flagged : array_like of bool, optional
+        Points to draw as crosses (none if None).
+    phase : bool
+        Draw the phase too if True.
+    marker : str
+        Matplotlib marker of the unflagged points.
+    **style
+        Only ``color`` is used: the colour of both kinds of points.
     """
     ax_m, ax_p = axes
     f, h = np.asarray(f_hz), np.asarray(response)
@@ -128,9 +230,27 @@ def reliability_figure(f_hz: ArrayLike, pseudo: Mapping[str, object],
                        colours: Sequence | None = None, figsize=(6.4, 6.4)):
     """Resets per period, ``sigma_t`` and ``sigma_d`` [%] over frequency, one line per loop.
 
-    ``pseudo`` maps a label to a :class:`~resetlab.loop.PseudoSensitivity` on ``f_hz``
-    (its ``resets_per_period``, ``sigma_t`` and ``sigma_d``); ``sigma_d = 100 %`` is
-    marked (above it the trigger crosses zero more than twice per period).
+    ``sigma_d = 100 %`` is marked (above it the trigger crosses zero more than twice per
+    period).
+
+    Parameters
+    ----------
+    f_hz : array_like
+        Frequencies [Hz] the pseudo-sensitivities were computed on.
+    pseudo : mapping of str to PseudoSensitivity
+        Label -> :class:`~resetlab.loop.PseudoSensitivity` on ``f_hz`` (its
+        ``resets_per_period``, ``sigma_t`` and ``sigma_d``).
+    colours : sequence, optional
+        One matplotlib colour per loop (``C0``, ``C1``, ... if None).
+    figsize : tuple of float
+        Figure size (width, height) [in].
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+        The new figure.
+    axs : numpy.ndarray of matplotlib.axes.Axes
+        The three axes, top to bottom.
     """
     fig, axs = plt.subplots(3, 1, sharex=True, figsize=figsize)
     colours = colours or [f"C{i}" for i in range(len(pseudo))]
@@ -153,8 +273,26 @@ def prediction_figure(f_hz: ArrayLike, pseudo: Mapping[str, object],
                       figsize=(6.4, 5.6)):
     """Predicted (lines) against simulated (circles): ``|S_er,1|`` [dB] and resets per period.
 
-    ``pseudo`` maps a label to a :class:`~resetlab.loop.PseudoSensitivity` on ``f_hz``,
-    ``measured`` the same labels to a :class:`~resetlab.experiment.MeasuredResponse`.
+    Parameters
+    ----------
+    f_hz : array_like
+        Frequencies [Hz] the pseudo-sensitivities were computed on.
+    pseudo : mapping of str to PseudoSensitivity
+        Label -> :class:`~resetlab.loop.PseudoSensitivity` on ``f_hz``.
+    measured : mapping of str to MeasuredResponse
+        The same labels -> :class:`~resetlab.experiment.MeasuredResponse` (a label of
+        ``pseudo`` missing here raises KeyError).
+    colours : sequence, optional
+        One matplotlib colour per loop (``C0``, ``C1``, ... if None).
+    figsize : tuple of float
+        Figure size (width, height) [in].
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+        The new figure.
+    axs : numpy.ndarray of matplotlib.axes.Axes
+        The two axes, top to bottom.
     """
     fig, axs = plt.subplots(2, 1, sharex=True, figsize=figsize)
     colours = colours or [f"C{i}" for i in range(len(pseudo))]
@@ -174,7 +312,18 @@ def prediction_figure(f_hz: ArrayLike, pseudo: Mapping[str, object],
 
 
 def shade_band(ax, f_lo_hz: float, f_hi_hz: float, **kw) -> None:
-    """Shade a frequency band (the paper's light-blue regions)."""
+    """Shade a frequency band (the paper's light-blue regions).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The axes to shade.
+    f_lo_hz, f_hi_hz : float
+        Edges of the band [Hz].
+    **kw
+        Properties for :meth:`matplotlib.axes.Axes.axvspan` (``color`` defaults to
+        :data:`LIGHT_BLUE`).
+    """
     ax.axvspan(f_lo_hz, f_hi_hz, color=kw.pop("color", LIGHT_BLUE), zorder=0, **kw)
 
 
@@ -188,6 +337,21 @@ def save_figure(fig, out_dir: str | Path, stem: str, name: str,
     backend, with a PNG among ``formats``, the cell shows the PNG just written (at the
     figure's size on screen) and the figure is closed, as the backend would otherwise draw
     it once more, at the cost of a third save, only to show it.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure (laid out with ``tight_layout`` before saving).
+    out_dir : str or pathlib.Path
+        Output folder; the files go to its ``figures`` subfolder, created if missing.
+    stem : str
+        Prefix of the file names (the notebook's stem).
+    name : str
+        Name of the figure within the stem.
+    formats : sequence of str
+        Matplotlib format names, one file each.
+    close : bool
+        Close the figure after saving if True.
 
     Returns
     -------

@@ -1420,8 +1420,10 @@ def _compass(objective: _Objective, recorder: _Recorder, x0: NDArray, max_evalua
 
 
 def omega_b_of_cost(cost: float) -> float:
-    """The crossover [Hz] of a feasible point from its cost (the objective's
-    ``-omega_b/(2 pi 1000 rad/s)``); nan for an infeasible one (cost >= 0).
+    """The crossover [Hz] of a feasible point from its cost; nan for an infeasible one.
+
+    A feasible point's cost is the objective's ``-omega_b/(2 pi 1000 rad/s)`` (< 0); an
+    infeasible one's is >= 0.
 
     Parameters
     ----------
@@ -1567,8 +1569,9 @@ def _auto_design(c: Candidate, others: tuple[Candidate, ...], history: Optimisat
 # -- baselines ------------------------------------------------------------------------------------
 def case7_constrained(plant=None, *, budget: str = "full", map: Callable = map
                       ) -> tuple[dict[str, float], float]:
-    """Case 7 with ``k_p`` and the first notch retuned under all of :func:`design_case8`'s
-    constraints: the like-for-like baseline of Case 8.
+    """Case 7 with ``k_p`` and ``N_1`` retuned under all of :func:`design_case8`'s constraints.
+
+    The like-for-like baseline of Case 8.
 
     The same freedom as the paper's tuning (``k_p`` the largest admissible gain, ``N_1``
     in tune_case's box), the CgLp and shaping filter of Case 7 kept: the compass search of
@@ -1663,8 +1666,10 @@ def case7_baselines(plant=None, *, simulate: bool = True,
 
 def result_rows(check: ConstraintCheck, simulation: SimulationCheck,
                 baselines: Mapping[str, Baseline], confirm: str) -> list:
-    """The ``design`` notebook's results: Case 8's margins, predicted and measured, its gain
-    over Case 7, and the three targets of the design as verdicts.
+    """The ``design`` notebook's results: Case 8's margins, its gain over Case 7, its targets.
+
+    Case 8's margins predicted and measured, its gain in omega_b over Case 7, and the three
+    targets of the design as verdicts.
 
     The targets: omega_b at least 10 % above Case 7's (Table V controller) on the same model;
     every constraint met with refined margins; confirmed in the virtual experiment (two resets

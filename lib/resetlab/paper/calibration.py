@@ -122,7 +122,25 @@ _GRID_HZ = np.geomspace(5.0, 12000.0, 3000)
 
 @dataclass(frozen=True)
 class CalibrationCell:
-    """One Table VI cell: the paper's value, the model's, the tolerance, in the fit or not."""
+    """One Table VI cell: the paper's value, the model's, the tolerance, in the fit or not.
+
+    Attributes
+    ----------
+    quantity : str
+        ``omega_b``, ``pm``, ``gm`` or ``omega_c``.
+    case : int
+        The case number, 1-7.
+    unit : str
+        ``Hz``, ``deg`` or ``dB``.
+    paper : float
+        Table VI's value [unit].
+    model : float
+        The calibrated model's value [unit].
+    tolerance : float
+        The allowed absolute difference [unit] (:data:`TABLE_VI_TOLERANCE`).
+    in_fit : bool
+        False for the cells of :data:`EXCLUDED_CELLS`, which the fit leaves out.
+    """
 
     quantity: str
     case: int
@@ -134,6 +152,7 @@ class CalibrationCell:
 
     @property
     def within(self) -> bool:
+        """True if the model's value is within the tolerance of the paper's."""
         return abs(self.model - self.paper) <= self.tolerance
 
 
@@ -167,6 +186,7 @@ class PlantCalibration:
 
     @property
     def n_within(self) -> int:
+        """The number of cells (of all 28) within tolerance."""
         return sum(c.within for c in self.cells)
 
 
@@ -176,8 +196,16 @@ TABLE_VI_TOLERANCE = {"omega_b": (0.0, 0.03, "Hz"), "pm": (2.0, 0.0, "deg"),
 
 
 def table_vi_targets() -> dict:
-    """``{(quantity, case): (value, tolerance, unit)}``: Table VI (:data:`TABLE_VI`) with the
-    model tolerances of :data:`TABLE_VI_TOLERANCE` (the tests hold both against ``expected/``)."""
+    """Table VI (:data:`TABLE_VI`) with the model tolerances of :data:`TABLE_VI_TOLERANCE`.
+
+    The tests hold both against ``expected/``.
+
+    Returns
+    -------
+    dict
+        ``{(quantity, case): (value, tolerance, unit)}`` for the 28 cells; the tolerance is
+        ``atol + rtol |value|`` in ``unit``.
+    """
     out = {}
     for k, values in TABLE_VI.items():
         for q, v in zip(QUANTITIES, values, strict=True):
@@ -244,6 +272,18 @@ def inner_loop_min_damping(plant: ModalPlant, pade_order: int = 8) -> float:
     """Least damping ratio of the NRC inner closed loop, its pole at s = 0 (gamma = 1) excluded.
 
     Negative means the inner loop is unstable. The delay enters by a Pade approximation.
+
+    Parameters
+    ----------
+    plant : ModalPlant
+        The plant (its DC gain sets the NRC's gain).
+    pade_order : int
+        Order of the Pade approximation of the delay.
+
+    Returns
+    -------
+    float
+        ``min(-Re p / |p|)`` over the poles but the one nearest 0 [-].
     """
     poles = inner_loop_poles(plant, pade_order)
     poles = poles[np.argsort(np.abs(poles))][1:]
@@ -258,6 +298,18 @@ def inner_loop_poles(plant: ModalPlant, pade_order: int = 8) -> NDArray[np.compl
     first-order state: the poles of python-control's ``feedback`` of
     :meth:`ModalPlant.realisation`, an order of magnitude faster, as the fit evaluates them at
     every step (``make bench`` measures the ratio).
+
+    Parameters
+    ----------
+    plant : ModalPlant
+        The plant (its DC gain sets the NRC's gain).
+    pade_order : int
+        Order of the Pade approximation of the delay (unused without a delay).
+
+    Returns
+    -------
+    ndarray of complex
+        The closed loop's poles [rad/s], in no particular order.
     """
     w_a = NRC_N * hz_to_rad(F_FIRST_RESONANCE_HZ)
     # G without its delay: modal blocks (states x, x'), their sum into the lag, gain K
@@ -339,7 +391,27 @@ def _starts(n_starts: int, seed: int, start: ModalPlant | None, ev: _Evaluator,
 
 
 def model_cells(plant: ModalPlant, omega: NDArray | None = None) -> dict:
-    """``{(quantity, case): value}`` in Table VI units, by :class:`DualLoop` with refinement."""
+    """``{(quantity, case): value}`` in Table VI units, by :class:`DualLoop` with refinement.
+
+    Parameters
+    ----------
+    plant : ModalPlant
+        The plant of the seven cases.
+    omega : ndarray, optional
+        Increasing grid of the margin and bandwidth searches [rad/s]; default 5-12000 Hz,
+        3000 log-spaced points.
+
+    Returns
+    -------
+    dict
+        ``{(quantity, case): value}``: ``omega_b`` [Hz], ``pm`` [deg], ``gm`` [dB] and
+        ``omega_c`` [Hz] of Cases 1-7.
+
+    Raises
+    ------
+    ValueError
+        If a case's loop has no crossover on the grid or ``omega`` is not a valid grid.
+    """
     w = hz_to_rad(_GRID_HZ) if omega is None else omega
     out = {}
     for k in CASES:
@@ -365,6 +437,16 @@ def calibrate_plant(start: ModalPlant | None = None, n_starts: int = 6, max_nfev
         Function evaluations per start (``least_squares``).
     seed : int
         Seed of the random starts.
+
+    Returns
+    -------
+    PlantCalibration
+        The best fit (with its provenance), every start's optimum and the 28 cells.
+
+    Raises
+    ------
+    ValueError
+        If ``start`` does not have three modes.
 
     Warns
     -----
@@ -414,10 +496,21 @@ def calibrate_plant(start: ModalPlant | None = None, n_starts: int = 6, max_nfev
 def case5_contradiction(omega: NDArray | None = None) -> dict:
     """The plant-independent numbers behind :data:`EXCLUDED_CELLS`.
 
-    Returns the largest ``|H_1|`` of the 20 deg CgLp relative to the 15 deg one [dB] and the
+    The largest ``|H_1|`` of the 20 deg CgLp relative to the 15 deg one [dB] and the
     smallest phase difference [deg] over 250-400 Hz (both with and without their shaping
     filters). With a shared linear part, a negative gain difference makes the 20 deg loop
     cross over lower for every plant.
+
+    Parameters
+    ----------
+    omega : ndarray, optional
+        The frequencies compared [rad/s]; default 250-400 Hz, 200 log-spaced points.
+
+    Returns
+    -------
+    dict
+        ``{"case5_vs_case4": {...}, "case7_vs_case6": {...}}``, each with
+        ``max_gain_difference_db`` [dB] and ``min_phase_difference_deg`` [deg].
     """
     w = hz_to_rad(np.geomspace(250.0, 400.0, 200)) if omega is None else omega
     out = {}
@@ -434,7 +527,24 @@ def case5_contradiction(omega: NDArray | None = None) -> dict:
 def parameter_sensitivity(plant: ModalPlant, factor: float = 1.1) -> dict:
     """Change of every Table VI cell when each parameter is multiplied by ``factor``.
 
-    Returns ``{parameter: {(quantity, case): change}}`` in the cells' units.
+    Parameters
+    ----------
+    plant : ModalPlant
+        The plant (three modes) whose parameters (:data:`PARAMETERS`) are moved one at a
+        time.
+    factor : float
+        The multiplier of each parameter [-].
+
+    Returns
+    -------
+    dict
+        ``{parameter: {(quantity, case): change}}`` in the cells' units (Hz, deg, dB).
+
+    Raises
+    ------
+    ValueError
+        If ``plant`` does not have three modes, or a moved plant's loop has no crossover on
+        the grid.
     """
     base = model_cells(plant)
     x0 = _vector(plant)

@@ -59,7 +59,19 @@ CGLP_GAMMA = 0.0
 
 @dataclass(frozen=True)
 class CgLpSpec:
-    """One column of Table II."""
+    """One column of Table II.
+
+    Attributes
+    ----------
+    phi_l_deg : float
+        The CgLp's phase lead at the crossover [deg].
+    f_l_hz : float
+        Corner of the lead filter ``omega_l`` [Hz].
+    f_r_hz : float
+        Corner of the reset lag ``omega_r`` [Hz].
+    f_f_hz : float
+        Upper corner of the lead filter ``omega_f`` [Hz].
+    """
 
     phi_l_deg: float
     f_l_hz: float
@@ -69,7 +81,19 @@ class CgLpSpec:
 
 @dataclass(frozen=True)
 class ShapingSpec:
-    """One row of Table IV."""
+    """One row of Table IV.
+
+    Attributes
+    ----------
+    phi_l_deg : float
+        Phase lead of the case's CgLp [deg].
+    f_L_hz, f_H_hz : float
+        Lower and upper corners of the shaping filter ``omega_L``, ``omega_H`` [Hz].
+    lam : float
+        Order ``lambda`` of its fractional lead-lag [-].
+    Q : float
+        Quality factor of its second-order part [-].
+    """
 
     phi_l_deg: float
     f_L_hz: float
@@ -80,7 +104,25 @@ class ShapingSpec:
 
 @dataclass(frozen=True)
 class TrackingSpec:
-    """One column of Table V (tracking controller C_t, Eq. 14-15)."""
+    """One column of Table V (tracking controller C_t, Eq. 14-15).
+
+    Attributes
+    ----------
+    k_p : float
+        Gain [-].
+    f_i_hz : float
+        Integrator corner ``omega_i`` [Hz].
+    f_N1_hz : float
+        Frequency of the first notch ``N_1`` [Hz].
+    Q_11, Q_12 : float
+        Quality factors of the zeros and of the poles of ``N_1`` [-].
+    f_N2_hz : float
+        Frequency of the second notch ``N_2`` [Hz].
+    Q_21, Q_22 : float
+        Quality factors of the zeros and of the poles of ``N_2`` [-].
+    f_lpf_hz : float
+        Corner of the first-order low-pass filter ``omega_lpf`` [Hz].
+    """
 
     k_p: float
     f_i_hz: float
@@ -95,7 +137,21 @@ class TrackingSpec:
 
 @dataclass(frozen=True)
 class CaseSpec:
-    """A case of the paper: its tracking controller, CgLp and shaping filter."""
+    """A case of the paper: its tracking controller, CgLp and shaping filter.
+
+    Attributes
+    ----------
+    number : int
+        The case number, 1-7.
+    phi_l_deg : float or None
+        The CgLp's phase lead [deg]; None for the linear Case 1.
+    tracking : TrackingSpec
+        The tracking controller (Table V).
+    cglp : CgLpSpec or None
+        The CgLp (Table II); None for Case 1.
+    shaping : ShapingSpec or None
+        The shaping filter (Table IV); None but for Cases 6 and 7.
+    """
 
     number: int
     phi_l_deg: float | None
@@ -158,6 +214,16 @@ TABLE_VI: dict[int, tuple[float, float, float, float]] = {
 def case_spec(k: int) -> CaseSpec:
     """The :class:`CaseSpec` of Case ``k`` (1-7).
 
+    Parameters
+    ----------
+    k : int
+        Case number 1..7.
+
+    Returns
+    -------
+    CaseSpec
+        The case's entry of :data:`CASES`.
+
     Raises
     ------
     ValueError
@@ -169,7 +235,18 @@ def case_spec(k: int) -> CaseSpec:
 
 
 def tracking_controller(spec: TrackingSpec) -> ct.TransferFunction:
-    """``C_t = k_p (1 + w_i/s) N_1 N_2 w_lpf/(s + w_lpf)`` (paper Eq. 14-15)."""
+    """``C_t = k_p (1 + w_i/s) N_1 N_2 w_lpf/(s + w_lpf)`` (paper Eq. 14-15).
+
+    Parameters
+    ----------
+    spec : TrackingSpec
+        The controller's parameters (frequencies in Hz, converted to rad/s here).
+
+    Returns
+    -------
+    control.TransferFunction
+        ``C_t``.
+    """
     return (
         pi_controller(spec.k_p, hz_to_rad(spec.f_i_hz))
         * notch(hz_to_rad(spec.f_N1_hz), spec.Q_11, spec.Q_12)
@@ -179,7 +256,23 @@ def tracking_controller(spec: TrackingSpec) -> ct.TransferFunction:
 
 
 def case_cglp(k: int) -> CgLp | None:
-    """The CgLp of Case ``k`` from Table II's (omega_l, omega_f), or None for Case 1."""
+    """The CgLp of Case ``k`` from Table II's (omega_l, omega_f), or None for Case 1.
+
+    Parameters
+    ----------
+    k : int
+        Case number 1..7.
+
+    Returns
+    -------
+    resetlab.cglp.CgLp or None
+        The CgLp with reset factor ``gamma_r = 0``; None for Case 1.
+
+    Raises
+    ------
+    ValueError
+        If ``k`` is not an integer 1..7.
+    """
     spec = case_spec(k).cglp
     if spec is None:
         return None
@@ -187,7 +280,26 @@ def case_cglp(k: int) -> CgLp | None:
 
 
 def case_shaping(k: int, fit_order: int = 2) -> ct.TransferFunction | None:
-    """The shaping filter ``C_s`` of Case ``k`` (Table IV, Eq. 22), or None."""
+    """The shaping filter ``C_s`` of Case ``k`` (Table IV, Eq. 22), or None.
+
+    Parameters
+    ----------
+    k : int
+        Case number 1..7.
+    fit_order : int
+        Order of the rational approximation of the fractional term
+        (:func:`resetlab.lti.shaping_filter`).
+
+    Returns
+    -------
+    control.TransferFunction or None
+        ``C_s`` for Cases 6 and 7; None for the others.
+
+    Raises
+    ------
+    ValueError
+        If ``k`` is not an integer 1..7.
+    """
     spec = case_spec(k).shaping
     if spec is None:
         return None
@@ -202,6 +314,28 @@ def case_loop_blocks(k: int, plant) -> dict:
     Damping: the NRC with ``k = gamma/|G(0)|``, ``omega_a = n omega_n``
     (gamma = 1, n = 8, omega_n = 710 Hz). Tracking: ``C_t`` of Table V, with
     the CgLp's ``k_c C_l`` in series for Cases 2-7.
+
+    Parameters
+    ----------
+    k : int
+        Case number 1..7.
+    plant : control.LTI or plant object
+        The plant; its DC gain sets the NRC's gain (a plant object's ``dc_gain``, an LTI's
+        response at 1e-9 rad/s).
+
+    Returns
+    -------
+    dict
+        ``"damping"`` (the NRC), ``"tracking"``, ``"reset"`` (the CgLp's reset element or
+        None) and ``"shaping"`` (``C_s`` or None): keyword arguments of
+        :class:`~resetlab.loop.DualLoop`.
+
+    Raises
+    ------
+    TypeError
+        If ``plant`` is neither a python-control LTI nor a callable plant object.
+    ValueError
+        If ``k`` is not an integer 1..7.
     """
     if not (isinstance(plant, ct.LTI) or callable(plant)):
         raise TypeError(f"plant must be a python-control LTI or a plant object; "
@@ -235,6 +369,20 @@ def paper_case(k: int, plant=None, check_stability: bool = True) -> DualLoop:
     check_stability : bool
         Raise if the base-linear closed loop is unstable.
 
+    Returns
+    -------
+    resetlab.loop.DualLoop
+        The case's loop.
+
+    Raises
+    ------
+    ValueError
+        If ``k`` is not an integer 1..7.
+    TypeError
+        If ``plant`` is neither a python-control LTI nor a callable plant object.
+    resetlab.loop.UnstableLoopError
+        If ``check_stability`` and the base-linear closed loop is unstable.
+
     Examples
     --------
     >>> from resetlab.paper import paper_case
@@ -255,7 +403,22 @@ _TABLE_V_FIELDS = (("k_p", "k_p", "1"), ("f_i_hz", "omega_i", "Hz"), ("f_N1_hz",
 
 
 def tracking_rows(artefact: str, case: int, spec: TrackingSpec) -> list:
-    """Result rows of one tracking controller in Table V's quantities and units."""
+    """Result rows of one tracking controller in Table V's quantities and units.
+
+    Parameters
+    ----------
+    artefact : str
+        The artefact the rows belong to (a column of ``build/results/``).
+    case : int
+        The case number of the rows.
+    spec : TrackingSpec
+        The controller.
+
+    Returns
+    -------
+    list of resetlab.paper.results.ResultRow
+        One row per field of Table V (``k_p``, ``omega_i`` [Hz], ... ``omega_lpf`` [Hz]).
+    """
     from .results import result
 
     return [result(artefact, case, q, getattr(spec, f), u) for f, q, u in _TABLE_V_FIELDS]

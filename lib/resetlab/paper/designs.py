@@ -72,6 +72,13 @@ def designs_dir(budget: str = "full", root: Path | str | None = None) -> Path:
     Returns
     -------
     pathlib.Path
+
+    Raises
+    ------
+    ValueError
+        If ``budget`` is not a key of :data:`~resetlab.paper.autodesign.BUDGETS`.
+    FileNotFoundError
+        If no checkout is found.
     """
     if budget not in BUDGETS:
         raise ValueError(f"budget must be one of {sorted(BUDGETS)}; got {describe(budget)}")
@@ -270,7 +277,24 @@ def load_designs(folder: Path | str | None = None) -> Designs:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """CLI: run the design and write its files; exit 0, or 2 for bad arguments."""
+    """CLI: run the design and write its files; exit 0, or 2 for bad arguments.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments (``--budget``, ``--seed``, ``--workers``, ``--scheduler``, ``--out``);
+        default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        The exit status, 0.
+
+    Raises
+    ------
+    SystemExit
+        With status 2 for bad arguments (argparse's error), and 0 for ``--help``.
+    """
     import argparse
 
     p = argparse.ArgumentParser(prog="python -m resetlab.paper.designs",

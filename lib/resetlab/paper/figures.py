@@ -88,7 +88,23 @@ _TWIN = {6: 4, 7: 5}
 
 
 def case_style(k: int) -> dict:
-    """Line colour and style of Case ``k`` (1-7) as in the paper."""
+    """Line colour and style of Case ``k`` (1-7) as in the paper.
+
+    Parameters
+    ----------
+    k : int
+        Case number 1..7.
+
+    Returns
+    -------
+    dict
+        ``color``, ``linestyle`` and ``label`` for :meth:`matplotlib.axes.Axes.plot`.
+
+    Raises
+    ------
+    ValueError
+        If ``k`` is not a case 1..7.
+    """
     if k not in _CASE:
         raise ValueError(f"k must be a case 1..7; got {k!r}")
     colour, ls = _CASE[k]
@@ -96,7 +112,23 @@ def case_style(k: int) -> dict:
 
 
 def lead_style(phi_l_deg: float) -> dict:
-    """Style of the CgLp design with phase lead ``phi_l_deg`` (Fig. 3 colours)."""
+    """Style of the CgLp design with phase lead ``phi_l_deg`` (Fig. 3 colours).
+
+    Parameters
+    ----------
+    phi_l_deg : float
+        Phase lead [deg], 5, 10, 15 or 20 once rounded.
+
+    Returns
+    -------
+    dict
+        ``color`` (that of Cases 2-5), ``linestyle`` and ``label``.
+
+    Raises
+    ------
+    ValueError
+        If ``phi_l_deg`` does not round to 5, 10, 15 or 20.
+    """
     key = int(round(phi_l_deg))
     if key not in _LEAD_CASE:
         raise ValueError(f"phi_l_deg must be one of 5, 10, 15, 20; got {phi_l_deg!r}")
@@ -112,6 +144,18 @@ def fig1b_plant(plant, f_hz: ArrayLike) -> Figure:
     ``plant`` is a :class:`resetlab.plant.ModalPlant` (called as ``plant(s)``,
     with ``.modes`` and ``.zeros()``). Modes: dashed maroon lines;
     anti-resonances: dotted grey lines on the magnitude.
+
+    Parameters
+    ----------
+    plant : resetlab.plant.ModalPlant
+        The plant.
+    f_hz : array_like
+        Frequencies [Hz].
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
     """
     f = np.asarray(f_hz, dtype=float)
     fig, axes = plotting.bode_axes("Calibrated P-621.1CD model G(s) (Fig. 1b)")
@@ -133,11 +177,24 @@ def plant_sensitivity_map(sensitivity: Mapping[str, Mapping[tuple, float]],
                           targets: Mapping[tuple, tuple], factor: float) -> Figure:
     """Heat map: change of each Table VI cell per parameter step, in units of its tolerance.
 
-    ``sensitivity`` maps parameter -> {(quantity, case): change} (as
-    :func:`resetlab.paper.calibration.parameter_sensitivity` returns it);
-    ``targets`` maps (quantity, case) -> (value, tolerance, unit)
-    (:func:`resetlab.paper.calibration.table_vi_targets`); ``factor`` is the
-    parameter step (1.1: +10 %). The colour scale is clipped at +-3 tolerances.
+    The colour scale is clipped at +-3 tolerances.
+
+    Parameters
+    ----------
+    sensitivity : mapping
+        Parameter -> {(quantity, case): change} (as
+        :func:`resetlab.paper.calibration.parameter_sensitivity` returns it).
+    targets : mapping
+        (quantity, case) -> (value, tolerance, unit)
+        (:func:`resetlab.paper.calibration.table_vi_targets`); every cell of it must be in
+        each parameter's changes.
+    factor : float
+        The parameter step [-] (1.1: +10 %), for the title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
     """
     keys = sorted(targets, key=lambda t: (t[0], t[1]))
     params = list(sensitivity)
@@ -156,9 +213,25 @@ def fig3_cglp_hosidf(designs: Mapping[float, object], f_hz: ArrayLike, paper: bo
                      ) -> Figure:
     """Fig. 3: first (solid) and third (dashed) HOSIDF of CgLp designs.
 
-    ``designs`` maps phase lead [deg] -> :class:`resetlab.cglp.CgLp`. With
-    ``paper`` the 5/10/15/20 deg designs take the paper's colours; custom
-    designs take matplotlib's colour cycle.
+    Parameters
+    ----------
+    designs : mapping of float to CgLp
+        Phase lead [deg] -> :class:`resetlab.cglp.CgLp`.
+    f_hz : array_like
+        Frequencies [Hz].
+    paper : bool
+        True: the 5/10/15/20 deg designs take the paper's colours (another lead raises);
+        False: custom designs take matplotlib's colour cycle.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Raises
+    ------
+    ValueError
+        If ``paper`` and a lead is not 5, 10, 15 or 20 deg.
     """
     f = np.asarray(f_hz, dtype=float)
     omega = hz_to_rad(f)
@@ -180,8 +253,26 @@ def fig4_open_loop(loops: Mapping[int, object], f_hz: ArrayLike,
                    title: str = "Open loop, tuned cases (Fig. 4)") -> Figure:
     """Fig. 4 (and the HOSIDF prediction of Fig. 9): ``L_1`` solid and ``L_3`` dashed.
 
-    ``loops`` maps case -> :class:`resetlab.loop.DualLoop`; Cases 1-5 are
-    drawn (``L_3`` for the reset Cases 2-5), with the 0 dB and -180 deg lines.
+    Cases 1-5 are drawn (``L_3`` for the reset Cases 2-5), with the 0 dB and -180 deg lines.
+
+    Parameters
+    ----------
+    loops : mapping of int to DualLoop
+        Case -> :class:`resetlab.loop.DualLoop`, Cases 1-5 at least.
+    f_hz : array_like
+        Frequencies [Hz].
+    title : str
+        Title of the figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Raises
+    ------
+    KeyError
+        If a case 1-5 is missing from ``loops``.
     """
     f = np.asarray(f_hz, dtype=float)
     w = hz_to_rad(f)
@@ -212,6 +303,23 @@ def fig5_sensitivity(loops: Mapping[int, object], pseudo: Mapping[int, object],
     grey band is 80-160 Hz; the light-blue bands are where the pseudo-sensitivity
     predicts more than two resets per period for Cases 4 and 5; the dotted line
     is the 6 dB peak constraint.
+
+    Parameters
+    ----------
+    loops : mapping of int to DualLoop
+        Case -> :class:`resetlab.loop.DualLoop` (each case drawn).
+    pseudo : mapping of int to PseudoSensitivity
+        Case -> its :class:`resetlab.loop.PseudoSensitivity` on ``f_hz``, the cases of
+        ``loops`` at least.
+    f_hz : array_like
+        Frequencies [Hz].
+    title : str
+        First line of the title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
     """
     f = np.asarray(f_hz, dtype=float)
     omega = hz_to_rad(f)
@@ -250,6 +358,31 @@ def fig6_multiple_resets(runs: Mapping[int, object], loops: Mapping[int, object]
     is present); ``simulated``/``predicted`` the resets per period (simulated
     mean, pseudo-sensitivity ``N_r``) for the legend. Top: Cases 4 and 5
     (``e_s = e``); bottom: Cases 6 and 7. The last ``plot_periods`` periods.
+
+    Parameters
+    ----------
+    runs : mapping of int to SimulationResult
+        Case -> the run, Cases 4-7 (all on one time grid).
+    loops : mapping of int to DualLoop
+        Case -> its loop, Cases 4-7.
+    simulated : mapping of int to float
+        Case -> the simulated mean number of resets per period.
+    predicted : mapping of int to int
+        Case -> the pseudo-sensitivity's ``N_r``.
+    f_ref_hz : float
+        The sine's frequency [Hz].
+    plot_periods : int
+        Periods drawn, the last ones of the runs.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Raises
+    ------
+    KeyError
+        If a case 4-7 is missing from one of the mappings.
     """
     period = 1.0 / f_ref_hz
     t_ref = runs[min(runs)].t
@@ -289,6 +422,27 @@ def resets_scan(f_dense_hz: ArrayLike, predicted: Mapping[int, ArrayLike],
     a measurement (``.omega`` [rad/s], ``.resets_per_period``), e.g. a
     :class:`resetlab.experiment.MeasuredResponse`. Top: Cases 4 and 5; bottom:
     Cases 6 and 7; the dotted line marks ``f_ref_hz``.
+
+    Parameters
+    ----------
+    f_dense_hz : array_like
+        Increasing frequencies of the predictions [Hz].
+    predicted : mapping of int to array_like
+        Case -> ``N_r`` on ``f_dense_hz``, Cases 4-7.
+    scan : mapping of int to MeasuredResponse
+        Case -> the simulated scan, Cases 4-7.
+    f_ref_hz : float
+        The frequency marked [Hz].
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Raises
+    ------
+    KeyError
+        If a case 4-7 is missing from ``predicted`` or ``scan``.
     """
     f_dense = np.asarray(f_dense_hz, dtype=float)
     fig, axes = plt.subplots(2, 1, sharex=True, sharey=True, figsize=(7.0, 5.2))
@@ -322,8 +476,22 @@ def fig7_shaping_filter(shaping: Mapping[int, object], f_hz: ArrayLike, f_L_hz: 
                         ) -> Figure:
     """Fig. 7: Bode plot of the shaping filter ``C_s`` of each case (black; first solid).
 
-    ``shaping`` maps case -> ``C_s`` (python-control LTI). The light-blue band
-    runs from the grid's start to ``f_L_hz`` (omega_L), where C_s adds lag.
+    The light-blue band runs from the grid's start to ``f_L_hz`` (omega_L), where C_s adds
+    lag.
+
+    Parameters
+    ----------
+    shaping : mapping of int to control.LTI
+        Case -> ``C_s``; the lowest case is drawn solid, the others dashed.
+    f_hz : array_like
+        Frequencies [Hz].
+    f_L_hz : float
+        The shaping filter's lower corner [Hz].
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
     """
     f = np.asarray(f_hz, dtype=float)
     omega = hz_to_rad(f)
@@ -346,6 +514,22 @@ def fractional_fit(fractional: Mapping[int, object], fits: Mapping[int, object],
     as ``C_L(s)``); ``fits`` maps case -> its :class:`resetlab.lti.RationalFit`
     (``.sys``) of order ``order``. The relative error ``|fit/C_L - 1|`` is drawn dotted
     on the magnitude axes, in dB.
+
+    Parameters
+    ----------
+    fractional : mapping of int to FractionalLeadLag
+        Case -> ``C_L`` (Cases 1-7: each takes its case's colour).
+    fits : mapping of int to RationalFit
+        Case -> its fit, the cases of ``fractional`` at least.
+    f_hz : array_like
+        Frequencies [Hz].
+    order : int
+        The fits' order, for the legend.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
     """
     f = np.asarray(f_hz, dtype=float)
     omega = hz_to_rad(f)
@@ -369,6 +553,22 @@ def fig8_shaped_hosidf(cglp: Mapping[int, object], shaping: Mapping[int, object]
     ``cglp`` and ``shaping`` map a shaped case (6, 7) -> its CgLp and ``C_s``;
     the unshaped curve is drawn in the colour of its twin (6 -> 4, 7 -> 5).
     The light-blue band is below ``band_hz``.
+
+    Parameters
+    ----------
+    cglp : mapping of int to CgLp
+        Shaped case -> its CgLp.
+    shaping : mapping of int to control.LTI
+        The same cases -> their ``C_s``.
+    f_hz : array_like
+        Frequencies [Hz].
+    band_hz : float
+        Upper edge of the shaded band [Hz].
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
     """
     f = np.asarray(f_hz, dtype=float)
     omega = hz_to_rad(f)
@@ -393,6 +593,23 @@ def fig10_closed_loop(loops: Mapping[int, object], f_hz: ArrayLike) -> Figure:
     """Fig. 10 predicted: ``T_yr,1`` (Bode, solid) and ``|T_yr,3|`` (dashed), Cases 1-5.
 
     The dotted lines are the +-3 dB band that defines omega_c.
+
+    Parameters
+    ----------
+    loops : mapping of int to DualLoop
+        Case -> :class:`resetlab.loop.DualLoop`, Cases 1-5 at least.
+    f_hz : array_like
+        Frequencies [Hz].
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Raises
+    ------
+    KeyError
+        If a case 1-5 is missing from ``loops``.
     """
     f = np.asarray(f_hz, dtype=float)
     w = hz_to_rad(f)
@@ -445,13 +662,54 @@ def fig9_measured(loops: Mapping[int, object], meas: Mapping[int, object], f_hz:
     ``meas`` maps case -> :class:`resetlab.experiment.MeasuredResponse`; points
     with more than two resets per period are crosses; the lines are drawn on
     ``f_hz``.
+
+    Parameters
+    ----------
+    loops : mapping of int to DualLoop
+        Case -> :class:`resetlab.loop.DualLoop`, Cases 1-5 at least.
+    meas : mapping of int to MeasuredResponse
+        Case -> its measurement, Cases 1-5 at least.
+    f_hz : array_like
+        Frequencies of the lines [Hz].
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Raises
+    ------
+    KeyError
+        If a case 1-5 is missing from ``loops`` or ``meas``.
     """
     return _measured_bode(loops, meas, f_hz, "L", "Measured open loop L = Y1/E1 (Fig. 9)")
 
 
 def fig10_measured(loops: Mapping[int, object], meas: Mapping[int, object], f_hz: ArrayLike
                    ) -> Figure:
-    """Fig. 10 measured: ``T_yr = Y_1/R_1`` of Cases 1-5 (markers) over the HOSIDF ``T_yr,1``."""
+    """Fig. 10 measured: ``T_yr = Y_1/R_1`` of Cases 1-5 (markers) over the HOSIDF ``T_yr,1``.
+
+    Points with more than two resets per period are crosses.
+
+    Parameters
+    ----------
+    loops : mapping of int to DualLoop
+        Case -> :class:`resetlab.loop.DualLoop`, Cases 1-5 at least.
+    meas : mapping of int to MeasuredResponse
+        Case -> its measurement, Cases 1-5 at least.
+    f_hz : array_like
+        Frequencies of the lines [Hz].
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Raises
+    ------
+    KeyError
+        If a case 1-5 is missing from ``loops`` or ``meas``.
+    """
     return _measured_bode(loops, meas, f_hz, "T", "Measured closed loop T_yr = Y1/R1 (Fig. 10)")
 
 
@@ -465,6 +723,28 @@ def fig11_measured(loops: Mapping[int, object], meas: Mapping[int, object],
     amplitude of ``first`` (the first measurement pass, one common grid)
     relative to Case 1's, over the pseudo-sensitivity relative to Case 1's.
     Grey: 80-160 Hz.
+
+    Parameters
+    ----------
+    loops : mapping of int to DualLoop
+        Case -> :class:`resetlab.loop.DualLoop`, Case 1 included (each case drawn).
+    meas : mapping of int to MeasuredResponse
+        Case -> its measurement, the cases of ``loops`` at least.
+    first : mapping of int to MeasuredResponse
+        Case -> its first measurement pass, on one grid for every case (its
+        ``peak_error`` is compared with Case 1's).
+    f_hz : array_like
+        Frequencies of the lines [Hz].
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Raises
+    ------
+    KeyError
+        If a case of ``loops`` (or Case 1) is missing from ``meas`` or ``first``.
     """
     f = np.asarray(f_hz, dtype=float)
     w = hz_to_rad(f)
@@ -512,7 +792,27 @@ def fig12_tracking(traces: Mapping[float, Mapping[int, object]], amplitude: floa
     ``traces`` maps the reference frequency [Hz] -> {case: run}, each run with
     ``.t``, ``.r`` and ``.e`` (e.g. :func:`resetlab.experiment.tracking_run`'s
     result); the last ``periods`` periods are drawn, the reference dashed
-    black. ``amplitude`` [um] and ``noise_std`` [um] go into the title.
+    black.
+
+    Parameters
+    ----------
+    traces : mapping
+        Reference frequency [Hz] -> {case: run}, the runs of one frequency on one time
+        grid.
+    amplitude : float
+        The triangle's peak [um] (the title; the output axis spans -1.25 to 1.75 of it).
+    noise_std : float
+        The sensor noise [um], for the title.
+    periods : int
+        Periods drawn, the last ones of the runs.
+    panels : sequence of str
+        The panels' letters, one per frequency (the column of a frequency beyond them stays
+        empty).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
     """
     cols = list(traces)
     fig, axes = plt.subplots(2, len(cols), sharex="col", figsize=(5.0 * len(cols), 5.6),
@@ -559,7 +859,7 @@ def table7_growth(f_hz: Sequence[float], paper: Mapping[int, ArrayLike],
     ncol = 4
     nrow = math.ceil(len(cases) / ncol)
     fig, axes = plt.subplots(nrow, ncol, figsize=(13.0, 3.3 * nrow), sharex=True, squeeze=False)
-    colours = ("C0", "C3", "C2", "C4")  # the first model (the "before") blue dashed
+    colours = ("C0", "C3", "C2", "C4")  # the first model (the reference) blue dashed
     styles = ("--", "-", "-.", ":")
     for ax, k in zip(axes.flat, cases, strict=False):
         p = 1e3 * np.asarray(paper[k], dtype=float)
@@ -672,8 +972,10 @@ def scorecard_figure(cards: Mapping[str, object]):
 
 def design_search(best_omega_b_hz: Sequence[float], outcomes: Mapping[str, int],
                   references_hz: Mapping[str, float], case8_hz: float) -> Figure:
-    """What the automatic design's search did: its best crossover per generation, and its
-    evaluations by outcome.
+    """What the automatic design's search did: its best omega_b per generation, its outcomes.
+
+    The left panel shows the best feasible crossover after each generation; the right one,
+    the evaluations by outcome.
 
     Parameters
     ----------

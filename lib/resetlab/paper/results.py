@@ -78,13 +78,26 @@ ROOT_VARIABLE = "RESETLAB_ROOT"
 
 
 def find_root(root: Path | str | None = None) -> Path:
-    """The repository root: ``root``, ``$RESETLAB_ROOT``, or the nearest folder at or above
-    the working directory holding ``expected/`` and ``notebooks/``.
+    """The repository root: ``root``, ``$RESETLAB_ROOT``, or the nearest checkout above.
+
+    The nearest checkout is the nearest folder at or above the working directory holding
+    ``expected/`` and ``notebooks/``.
+
+    Parameters
+    ----------
+    root : pathlib.Path or str, optional
+        The root to use (it must hold ``expected/``).
+
+    Returns
+    -------
+    pathlib.Path
+        The root, resolved.
 
     Raises
     ------
     FileNotFoundError
-        If no such folder is found (the message says how to name one).
+        If ``root`` (or ``$RESETLAB_ROOT``) holds no ``expected/`` folder, or no checkout
+        is found (the message says how to name one).
     """
     if root is None:
         root = os.environ.get(ROOT_VARIABLE) or None
@@ -104,12 +117,44 @@ def find_root(root: Path | str | None = None) -> Path:
 
 
 def expected_dir(root: Path | str | None = None) -> Path:
-    """``<root>/expected``."""
+    """``<root>/expected``.
+
+    Parameters
+    ----------
+    root : pathlib.Path or str, optional
+        The checkout (default: :func:`find_root`'s).
+
+    Returns
+    -------
+    pathlib.Path
+        The folder of the expected CSV files.
+
+    Raises
+    ------
+    FileNotFoundError
+        If no checkout is found.
+    """
     return find_root(root) / "expected"
 
 
 def build_dir(root: Path | str | None = None) -> Path:
-    """``<root>/build``: where ``make all`` writes."""
+    """``<root>/build``: where ``make all`` writes.
+
+    Parameters
+    ----------
+    root : pathlib.Path or str, optional
+        The checkout (default: :func:`find_root`'s).
+
+    Returns
+    -------
+    pathlib.Path
+        The build folder (whether or not it exists).
+
+    Raises
+    ------
+    FileNotFoundError
+        If no checkout is found.
+    """
     return find_root(root) / "build"
 
 
@@ -201,6 +246,7 @@ class ExpectedRow:
 
     @property
     def key(self) -> tuple[str, int, str]:
+        """``(artefact, case, quantity)``, the key a result row is joined on."""
         return (self.artefact, self.case, self.quantity)
 
     @property
@@ -210,6 +256,7 @@ class ExpectedRow:
 
     @property
     def known_deviation(self) -> bool:
+        """True if the row's kind is ``known deviation``."""
         return self.kind == KNOWN
 
     @property
@@ -274,7 +321,23 @@ def _row_problem(row: ExpectedRow) -> str | None:
 
 @dataclass(frozen=True)
 class ResultRow:
-    """One number reproduced by this project, in the paper's unit."""
+    """One number reproduced by this project, in the paper's unit.
+
+    Attributes
+    ----------
+    artefact : str
+        The paper's figure, table or section the number belongs to.
+    case : int
+        The case number (0 for a number of no case).
+    quantity : str
+        The quantity's name.
+    value : float
+        The number in ``unit``.
+    unit : str
+        One of the result units (``Hz``, ``deg``, ``dB``, ``um``, ``1``, ``verdict``, ...).
+    note : str
+        Free text shown beside a failing row (a claim's numbers behind its verdict).
+    """
 
     artefact: str
     case: int
@@ -285,11 +348,28 @@ class ResultRow:
 
     @property
     def key(self) -> tuple[str, int, str]:
+        """``(artefact, case, quantity)``, the key an expected row is joined on."""
         return (self.artefact, self.case, self.quantity)
 
 
 def output_dir(out_dir: Path | str | None = None) -> Path:
-    """The build directory a notebook writes to: ``out_dir``, or ``build/`` when empty."""
+    """The build directory a notebook writes to: ``out_dir``, or ``build/`` when empty.
+
+    Parameters
+    ----------
+    out_dir : pathlib.Path or str, optional
+        The notebook's ``out_dir`` parameter (empty or None: the checkout's ``build/``).
+
+    Returns
+    -------
+    pathlib.Path
+        The folder, created if missing.
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``out_dir`` is empty and no checkout is found.
+    """
     path = Path(out_dir) if out_dir else build_dir()
     path.mkdir(parents=True, exist_ok=True)
     return path
@@ -297,7 +377,34 @@ def output_dir(out_dir: Path | str | None = None) -> Path:
 
 def result(artefact: str, case: int, quantity: str, value: float, unit: str,
            note: str = "") -> ResultRow:
-    """A validated :class:`ResultRow` (finite value, known unit)."""
+    """A validated :class:`ResultRow` (finite value, known unit).
+
+    Parameters
+    ----------
+    artefact : str
+        The paper's figure, table or section the number belongs to.
+    case : int
+        The case number (0 for a number of no case).
+    quantity : str
+        The quantity's name.
+    value : float
+        The number in ``unit``.
+    unit : str
+        One of the result units (``Hz``, ``deg``, ``dB``, ``um``, ``1``, ``verdict``, ``s``,
+        ``rad/s``).
+    note : str
+        Free text shown beside the row.
+
+    Returns
+    -------
+    ResultRow
+        The row (``value`` as float, ``case`` as int).
+
+    Raises
+    ------
+    ValueError
+        If ``value`` is not finite or ``unit`` is not a result unit.
+    """
     value = float(value)
     if not math.isfinite(value):
         raise ValueError(f"result {artefact}/{case}/{quantity} is not finite: {value!r}")
@@ -312,6 +419,33 @@ def margin_rows(artefact: str, case: int, omega_b: float, phase_margin: float,
     """Rows ``omega_b`` [Hz], ``pm`` [deg], ``gm`` [dB] (and ``omega_c`` [Hz]) of one case.
 
     Inputs in the library's units: rad/s, rad and a gain ratio.
+
+    Parameters
+    ----------
+    artefact : str
+        The artefact of the rows.
+    case : int
+        The case number.
+    omega_b : float
+        Open-loop crossover [rad/s].
+    phase_margin : float
+        Phase margin [rad].
+    gain_margin : float
+        Gain margin, as a ratio [-].
+    omega_c : float, optional
+        Closed-loop bandwidth [rad/s]; no row if None.
+    note : str
+        Note of every row.
+
+    Returns
+    -------
+    list of ResultRow
+        Three rows, or four with ``omega_c``.
+
+    Raises
+    ------
+    ValueError
+        If a value is not finite (an infinite gain margin included).
     """
     rows = [result(artefact, case, "omega_b", rad_to_hz(omega_b), "Hz", note),
             result(artefact, case, "pm", rad_to_deg(phase_margin), "deg", note),
@@ -324,7 +458,21 @@ def margin_rows(artefact: str, case: int, omega_b: float, phase_margin: float,
 def claim(claim_id: str, holds: bool, detail: str, case: int = 0) -> ResultRow:
     """A claim of the paper checked by code: value 1 if it holds, 0 if not.
 
-    ``detail`` states the numbers behind the verdict.
+    Parameters
+    ----------
+    claim_id : str
+        The claim's name (the row's quantity; the artefact is ``claim``).
+    holds : bool
+        The verdict.
+    detail : str
+        The numbers behind the verdict (the row's note).
+    case : int
+        The case the claim is about (0: none, or several).
+
+    Returns
+    -------
+    ResultRow
+        A row of unit ``verdict``.
     """
     return result("claim", case, claim_id, 1.0 if bool(holds) else 0.0, "verdict", detail)
 
@@ -415,7 +563,26 @@ def write_results(stem: str, rows: Iterable[ResultRow], out_dir: Path | str | No
     """Write ``<out_dir>/results/<stem>.csv`` (``out_dir`` defaults to ``build/``).
 
     The file is written to a temporary name and renamed: an interrupted write
-    leaves the previous file or none, never half a file.
+    leaves the file already there (or none), never half a file.
+
+    Parameters
+    ----------
+    stem : str
+        The notebook's stem.
+    rows : iterable of ResultRow
+        The rows, written in order.
+    out_dir : pathlib.Path or str, optional
+        The build folder (default: the checkout's ``build/``).
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+
+    Raises
+    ------
+    ValueError
+        If two rows share a key.
     """
     rows = list(rows)
     keys = [r.key for r in rows]
@@ -435,7 +602,25 @@ def write_results(stem: str, rows: Iterable[ResultRow], out_dir: Path | str | No
 
 
 def read_results(path: Path | str) -> tuple[ResultRow, ...]:
-    """Read a results CSV written by :func:`write_results`."""
+    """Read a results CSV written by :func:`write_results`.
+
+    Parameters
+    ----------
+    path : pathlib.Path or str
+        The CSV file.
+
+    Returns
+    -------
+    tuple of ResultRow
+        In file order.
+
+    Raises
+    ------
+    FileNotFoundError
+        If the file does not exist.
+    ValueError
+        If the header, a case, a number or a unit is malformed, or the file has no rows.
+    """
     path = Path(path)
     out = []
     for line, r in _read_csv(path, RESULT_HEADER):
@@ -454,7 +639,19 @@ def _show(value: float, unit: str) -> str:
 
 @dataclass(frozen=True)
 class ComparisonRow:
-    """One expected row beside its reproduction, with its verdict (one of :data:`VERDICTS`)."""
+    """One expected row beside its reproduction, with its verdict (one of :data:`VERDICTS`).
+
+    Attributes
+    ----------
+    expected : ExpectedRow
+        The paper's number.
+    reproduced : float or None
+        The result's value (None when missing).
+    note : str
+        The result's note.
+    verdict : str
+        One of :data:`VERDICTS`.
+    """
 
     expected: ExpectedRow
     reproduced: float | None
@@ -475,10 +672,17 @@ class ComparisonRow:
 
     @property
     def failed(self) -> bool:
+        """True if the verdict is a failing one (:data:`FAILING`)."""
         return self.verdict in FAILING
 
     def message(self) -> str:
-        """One line naming the row, the paper's value, ours and why the verdict is what it is."""
+        """One line naming the row, the paper's value, ours and why the verdict is what it is.
+
+        Returns
+        -------
+        str
+            The line, starting with the verdict.
+        """
         e, u = self.expected, self.expected.unit
         where = f" ({e.origin})" if e.origin else ""
         paper = f"paper {_show(e.value, u)}"
@@ -519,6 +723,12 @@ class Summary:
         Stems that could not be compared at all (no results file, a malformed file, a unit
         mismatch): no row of theirs is counted.
 
+    Raises
+    ------
+    ValueError
+        If a count's kind is not one of :data:`KINDS` or its verdict not one of
+        :data:`VERDICTS`.
+
     Examples
     --------
     >>> s = Summary.of([])
@@ -543,7 +753,18 @@ class Summary:
 
     @classmethod
     def of(cls, rows: Iterable[ComparisonRow]) -> Summary:
-        """Count compared rows."""
+        """Count compared rows.
+
+        Parameters
+        ----------
+        rows : iterable of ComparisonRow
+            The rows.
+
+        Returns
+        -------
+        Summary
+            Their counts by kind and verdict, no stem error.
+        """
         tally: dict[tuple[str, str], int] = {}
         for r in rows:
             key = (r.expected.kind, r.verdict)
@@ -551,25 +772,77 @@ class Summary:
         return cls(tuple((k, v, n) for (k, v), n in tally.items()))
 
     def count(self, kind: str | None = None, verdict: str | None = None) -> int:
-        """Rows of ``kind`` (any if None) with ``verdict`` (any if None)."""
+        """Rows of ``kind`` (any if None) with ``verdict`` (any if None).
+
+        Parameters
+        ----------
+        kind : str, optional
+            One of :data:`KINDS`.
+        verdict : str, optional
+            One of :data:`VERDICTS`.
+
+        Returns
+        -------
+        int
+            The count.
+        """
         return sum(n for k, v, n in self.counts
                    if (kind is None or k == kind) and (verdict is None or v == verdict))
 
     def total(self, kind: str | None = None) -> int:
-        """Rows of ``kind`` (all rows if None)."""
+        """Rows of ``kind`` (all rows if None).
+
+        Parameters
+        ----------
+        kind : str, optional
+            One of :data:`KINDS`.
+
+        Returns
+        -------
+        int
+            The count.
+        """
         return self.count(kind)
 
     def passed(self, kind: str | None = None) -> int:
-        """Rows of ``kind`` that pass (``pass``, or ``unchanged`` for a known deviation)."""
+        """Rows of ``kind`` that pass (``pass``, or ``unchanged`` for a known deviation).
+
+        Parameters
+        ----------
+        kind : str, optional
+            One of :data:`KINDS` (all rows if None).
+
+        Returns
+        -------
+        int
+            The count.
+        """
         return sum(n for k, v, n in self.counts if (kind is None or k == kind) and
                    v not in FAILING)
 
     def failed(self, kind: str | None = None) -> int:
-        """Rows of ``kind`` that fail (``FAIL``, ``missing``, ``MOVED`` or ``RECOVERED``)."""
+        """Rows of ``kind`` that fail (``FAIL``, ``missing``, ``MOVED`` or ``RECOVERED``).
+
+        Parameters
+        ----------
+        kind : str, optional
+            One of :data:`KINDS` (all rows if None).
+
+        Returns
+        -------
+        int
+            The count.
+        """
         return self.total(kind) - self.passed(kind)
 
     def by_kind(self) -> dict[str, dict[str, int]]:
-        """``{kind: {verdict: n}}`` for every kind of :data:`KINDS` (empty dict if none)."""
+        """``{kind: {verdict: n}}`` for every kind of :data:`KINDS` (empty dict if none).
+
+        Returns
+        -------
+        dict
+            The non-zero counts of each kind by verdict.
+        """
         out: dict[str, dict[str, int]] = {k: {} for k in KINDS}
         for k, v, n in self.counts:
             out[k][v] = n
@@ -586,7 +859,20 @@ class Summary:
         return Summary(self.counts + other.counts, self.errors + other.errors)
 
     def with_error(self, stem: str, message: str) -> Summary:
-        """This summary with one more stem that could not be compared."""
+        """This summary with one more stem that could not be compared.
+
+        Parameters
+        ----------
+        stem : str
+            The stem.
+        message : str
+            Why it could not be compared.
+
+        Returns
+        -------
+        Summary
+            A new summary (this one is unchanged).
+        """
         return Summary(self.counts, self.errors + ((stem, message),))
 
     def line(self, every_kind: bool = True, targets: bool = False) -> str:
@@ -598,6 +884,18 @@ class Summary:
         ``every_kind=False`` leaves out the kinds without rows; ``targets=True`` (the library's
         examples, :data:`EXAMPLE_STEMS`) counts the ``reproduced`` rows as the notebook's own
         targets met (``58 of 58 own targets met``), not as published results.
+
+        Parameters
+        ----------
+        every_kind : bool
+            Name every kind of :data:`KINDS`, those without rows too.
+        targets : bool
+            Word the ``reproduced`` rows as a library example's own targets.
+
+        Returns
+        -------
+        str
+            The line (``no rows`` if there is nothing to say).
         """
         parts = []
         for kind in KINDS:
@@ -615,38 +913,66 @@ class Summary:
 
 @dataclass(frozen=True)
 class Comparison:
-    """All rows of one or more stems; ``ok`` when none fails (see :data:`FAILING`)."""
+    """All rows of one or more stems; ``ok`` when none fails (see :data:`FAILING`).
+
+    Attributes
+    ----------
+    rows : tuple of ComparisonRow
+        The compared rows.
+    """
 
     rows: tuple[ComparisonRow, ...]
 
     @property
     def failures(self) -> tuple[ComparisonRow, ...]:
+        """The failing rows, in order."""
         return tuple(r for r in self.rows if r.failed)
 
     @property
     def of_examples(self) -> bool:
-        """Every row comes from a library example's targets (:data:`EXAMPLE_STEMS`): its
-        summary counts them as targets met, not as published results reproduced."""
+        """True if every row comes from a library example's targets (:data:`EXAMPLE_STEMS`).
+
+        Its summary then counts them as targets met, not as published results reproduced.
+        """
         stems = {Path(r.expected.origin.rsplit(":", 1)[0]).stem for r in self.rows}
         return bool(self.rows) and stems <= set(EXAMPLE_STEMS)
 
     @property
     def ok(self) -> bool:
+        """True if no row fails."""
         return not self.failures
 
     def counts(self) -> dict[str, int]:
-        """Rows by verdict (every kind together); :meth:`summary` splits them by kind."""
+        """Rows by verdict (every kind together); :meth:`summary` splits them by kind.
+
+        Returns
+        -------
+        dict of str to int
+            ``{verdict: n}`` of the verdicts present.
+        """
         out: dict[str, int] = {}
         for r in self.rows:
             out[r.verdict] = out.get(r.verdict, 0) + 1
         return out
 
     def summary(self) -> Summary:
-        """Rows counted by kind and verdict."""
+        """Rows counted by kind and verdict.
+
+        Returns
+        -------
+        Summary
+            The counts.
+        """
         return Summary.of(self.rows)
 
     def table(self) -> str:
-        """Side-by-side text table, failing rows first, then notes and the summary line."""
+        """Side-by-side text table, failing rows first, then notes and the summary line.
+
+        Returns
+        -------
+        str
+            The table, one row per line.
+        """
         order = {v: i for i, v in enumerate(VERDICTS)}
         rows = sorted(self.rows, key=lambda r: (order.get(r.verdict, 9), r.expected.key))
         head = ("artefact", "case", "quantity", "kind", "unit", "paper", "tolerance",
@@ -678,7 +1004,13 @@ class Comparison:
                          + [f" {self.summary().line(every_kind=False, targets=self.of_examples)}"])
 
     def failure_report(self) -> str:
-        """One line per failing row (:meth:`ComparisonRow.message`); empty when ``ok``."""
+        """One line per failing row (:meth:`ComparisonRow.message`); empty when ``ok``.
+
+        Returns
+        -------
+        str
+            The lines.
+        """
         return "\n".join(r.message() for r in self.failures)
 
     def raise_on_mismatch(self) -> None:
@@ -715,6 +1047,18 @@ def compare(expected: Iterable[ExpectedRow], results: Iterable[ResultRow]) -> Co
     the paper's tolerance (checked first) and ``MOVED`` otherwise. A row
     without a result is ``missing``, whatever its kind.
 
+    Parameters
+    ----------
+    expected : iterable of ExpectedRow
+        The paper's rows.
+    results : iterable of ResultRow
+        The reproduced rows (those without an expected row are left out).
+
+    Returns
+    -------
+    Comparison
+        One row per expected row, in its order.
+
     Raises
     ------
     ValueError
@@ -739,6 +1083,20 @@ def compare_stem(stem: str, out_dir: Path | str | None = None,
                  expected: Path | str | None = None) -> Comparison:
     """Compare ``<out_dir>/results/<stem>.csv`` with ``expected/<stem>.csv``.
 
+    Parameters
+    ----------
+    stem : str
+        The notebook's stem.
+    out_dir : pathlib.Path or str, optional
+        The build folder (default: the checkout's ``build/``).
+    expected : pathlib.Path or str, optional
+        The folder of the expected files (default: the checkout's ``expected/``).
+
+    Returns
+    -------
+    Comparison
+        The stem's rows.
+
     Raises
     ------
     FileNotFoundError
@@ -753,7 +1111,18 @@ def compare_stem(stem: str, out_dir: Path | str | None = None,
 
 
 def paper_stems() -> list[str]:
-    """Stems of ``expected/`` that hold the paper's values: all but :data:`EXAMPLE_STEMS`."""
+    """Stems of ``expected/`` that hold the paper's values: all but :data:`EXAMPLE_STEMS`.
+
+    Returns
+    -------
+    list of str
+        The stems, sorted.
+
+    Raises
+    ------
+    FileNotFoundError
+        If no checkout is found.
+    """
     return sorted(x.stem for x in expected_dir().glob("*.csv") if x.stem not in EXAMPLE_STEMS)
 
 
@@ -763,6 +1132,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     Each stem's table ends with its summary line; the grand total follows, and
     on a mismatch every failing row (FAIL, missing, MOVED, RECOVERED) and every
     stem that could not be compared (error) is listed.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        ``[STEM ...] [--build DIR]``; default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        The exit status: 0 if every row passes, 1 otherwise.
+
+    Raises
+    ------
+    SystemExit
+        With status 2 for arguments argparse refuses, and 0 for ``--help``.
     """
     import argparse
 

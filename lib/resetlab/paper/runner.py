@@ -53,7 +53,19 @@ class ParameterError(ValueError):
 
 
 class NotebookFailed(RuntimeError):
-    """A cell of the notebook raised; ``kept`` is the partly executed copy kept for reading."""
+    """A cell of the notebook raised; ``kept`` is the partly executed copy kept for reading.
+
+    Parameters
+    ----------
+    stem : str
+        The notebook's stem.
+    ename : str
+        The name of the exception the cell raised.
+    evalue : str
+        Its message.
+    kept : pathlib.Path or None
+        The partly executed copy (None if none was written).
+    """
 
     def __init__(self, stem: str, ename: str, evalue: str, kept: Path | None) -> None:
         self.stem, self.ename, self.evalue, self.kept = stem, ename, evalue, kept
@@ -62,7 +74,28 @@ class NotebookFailed(RuntimeError):
 
 
 def notebook_path(stem: str, root: Path | str | None = None) -> Path:
-    """``<root>/notebooks/<stem>.ipynb``; raises if there is no such notebook."""
+    """``<root>/notebooks/<stem>.ipynb``; raises if there is no such notebook.
+
+    Parameters
+    ----------
+    stem : str
+        The notebook's stem.
+    root : pathlib.Path or str, optional
+        The checkout (default: :func:`~resetlab.paper.results.find_root`'s).
+
+    Returns
+    -------
+    pathlib.Path
+        The notebook's file.
+
+    Raises
+    ------
+    ParameterError
+        If ``stem`` is not a string naming a notebook of ``notebooks/`` (the message lists
+        the known stems).
+    FileNotFoundError
+        If no checkout is found.
+    """
     folder = find_root(root) / "notebooks"
     path = folder / f"{stem}.ipynb"
     if not isinstance(stem, str) or not path.is_file():
@@ -99,7 +132,27 @@ def _annotation(node: ast.expr, stem: str, name: str) -> tuple:
 
 
 def declared_parameters(stem: str) -> dict[str, Any]:
-    """Names and default values of the notebook's ``parameters`` cell."""
+    """Names and default values of the notebook's ``parameters`` cell.
+
+    Parameters
+    ----------
+    stem : str
+        The notebook's stem.
+
+    Returns
+    -------
+    dict
+        ``{name: default}`` in the cell's order.
+
+    Raises
+    ------
+    ParameterError
+        If there is no such notebook, or an annotation is one the runner does not read.
+    ValueError
+        If the notebook has not exactly one ``parameters`` cell, the cell holds anything but
+        plain (optionally annotated) assignments of literals, or a parameter defaults to None
+        without an annotation.
+    """
     return {k: v for k, (v, _) in _declared(stem).items()}
 
 
@@ -135,7 +188,25 @@ def _element(default: Any) -> tuple | None:
 
 
 def parameter_rules(stem: str) -> dict[str, Any]:
-    """The notebook's declared rules between parameters (``metadata.resetlab.parameters``)."""
+    """The notebook's declared rules between parameters (``metadata.resetlab.parameters``).
+
+    Parameters
+    ----------
+    stem : str
+        The notebook's stem.
+
+    Returns
+    -------
+    dict
+        ``"together"`` (groups of parameters given all or none), ``"same_length"`` (groups
+        of list parameters of one length) and ``"requires"`` (``{name: [names it needs]}``);
+        empty when the notebook declares none.
+
+    Raises
+    ------
+    ParameterError
+        If there is no such notebook.
+    """
     rules = _read(stem).metadata.get("resetlab", {}).get("parameters", {})
     return {"together": [list(g) for g in rules.get("together", [])],
             "same_length": [list(g) for g in rules.get("same_length", [])],
@@ -175,10 +246,24 @@ def _describe_kinds(kinds: tuple) -> str:
 def check_parameters(stem: str, parameters: Mapping[str, Any]) -> dict[str, Any]:
     """Refuse unknown names, values of another type, and inconsistent combinations.
 
+    Parameters
+    ----------
+    stem : str
+        The notebook's stem.
+    parameters : mapping
+        ``{name: value}`` to run it with.
+
+    Returns
+    -------
+    dict
+        A copy of ``parameters``.
+
     Raises
     ------
     ParameterError
         With one line naming the parameter, its value and what is allowed.
+    ValueError
+        If the notebook's ``parameters`` cell is malformed (:func:`declared_parameters`).
     """
     declared = _declared(stem)
     unknown = sorted(set(parameters) - set(declared))
@@ -237,12 +322,31 @@ def run_notebook(stem: str, parameters: Mapping[str, Any] | None = None,
     and whatever the notebook writes under its ``out_dir`` parameter, which is
     set to the same folder (passing ``out_dir`` also as a parameter is refused).
 
+    Parameters
+    ----------
+    stem : str
+        The notebook's stem.
+    parameters : mapping, optional
+        ``{name: value}`` for the notebook's ``parameters`` cell (checked by
+        :func:`check_parameters`).
+    out_dir : pathlib.Path or str, optional
+        Output folder (created if missing).
+    kernel_name : str
+        The Jupyter kernel to run the notebook in.
+
+    Returns
+    -------
+    pathlib.Path
+        ``<out_dir>/notebooks/<stem>.ipynb``, the executed notebook.
+
     Raises
     ------
     ParameterError
         For a bad parameter or output folder (before anything runs).
     NotebookFailed
         If a cell raised; the partly executed copy is kept as ``<stem>.failed.ipynb``.
+    KeyboardInterrupt
+        On Ctrl-C (no executed notebook is written).
     """
     import papermill as pm
     from traitlets.config import Config
@@ -293,8 +397,27 @@ def _value(text: str) -> Any:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """CLI: run one notebook; exit 0 on success, 1 if it failed, 2 for bad arguments, 130 on
-    Ctrl-C."""
+    """CLI: run one notebook; exit 0 on success, 1 if it failed, 2 for bad arguments.
+
+    Ctrl-C ends the run with status 130.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        ``STEM [-p NAME VALUE ...] [--out-dir DIR]`` (each VALUE a Python literal, else a
+        string); default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        The exit status: 0, 1 (a cell raised), 2 (a bad or repeated parameter) or 130
+        (interrupted).
+
+    Raises
+    ------
+    SystemExit
+        With status 2 for arguments argparse refuses, and 0 for ``--help``.
+    """
     import argparse
 
     p = argparse.ArgumentParser(prog="python -m resetlab.paper.runner", description=__doc__,

@@ -23,6 +23,24 @@ STAGE_RESOURCE = "data/plant_p621.json"
 def load_stage(path: Path | str | None = None) -> ModalPlant:
     """The calibrated P-621.1CD model shipped with the package (or the plant file ``path``).
 
+    Parameters
+    ----------
+    path : pathlib.Path or str, optional
+        A plant file (:func:`resetlab.plant.save_plant`'s JSON) to read instead of the
+        package data.
+
+    Returns
+    -------
+    resetlab.plant.ModalPlant
+        The stage model.
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``path`` does not exist.
+    ValueError
+        If the file is not a valid plant file.
+
     Examples
     --------
     >>> from resetlab.paper import load_stage
@@ -37,5 +55,16 @@ def load_stage(path: Path | str | None = None) -> ModalPlant:
 
 
 def stage_source_path(root: Path | str) -> Path:
-    """Where the ``plant`` notebook writes a recalibrated model in the checkout at ``root``."""
+    """Where the ``plant`` notebook writes a recalibrated model in the checkout at ``root``.
+
+    Parameters
+    ----------
+    root : pathlib.Path or str
+        The checkout's top folder.
+
+    Returns
+    -------
+    pathlib.Path
+        ``root/lib/resetlab/paper/data/plant_p621.json`` (whether or not it exists).
+    """
     return Path(root) / "lib" / "resetlab" / "paper" / STAGE_RESOURCE

@@ -37,7 +37,19 @@ __all__ = ["TuningResult", "tune_case", "case_loop", "save_tuned", "load_tuned"]
 
 @dataclass(frozen=True)
 class TuningResult:
-    """A tuned case: its tracking controller, loop and margins."""
+    """A tuned case: its tracking controller, loop and margins.
+
+    Attributes
+    ----------
+    case : int
+        The case number, 1-7.
+    tracking : TrackingSpec
+        The tuned tracking controller (Table V's fields).
+    loop : resetlab.loop.DualLoop
+        The case's loop with it.
+    margins : resetlab.margins.LoopMargins
+        Its margins, with root refinement.
+    """
 
     case: int
     tracking: TrackingSpec
@@ -76,6 +88,10 @@ def tune_case(k: int, plant, omega: NDArray, pm_min_deg: float = 60.0, gm_min_db
         The plant to tune on.
     omega : ndarray
         Increasing grid for the crossover searches [rad/s].
+    pm_min_deg : float
+        Lower bound on the phase margin [deg].
+    gm_min_db : float
+        Lower bound on the gain margin [dB].
     start : TrackingSpec, optional
         Starting point; default Table V's controller of the case.
     box_frequency, box_q : float
@@ -84,6 +100,21 @@ def tune_case(k: int, plant, omega: NDArray, pm_min_deg: float = 60.0, gm_min_db
         The search is local on purpose: the paper's experimental controllers were
         "slightly retuned" from its simulated ones, so those lie near Table V; an
         unbounded search runs to a sharp notch on the 710 Hz resonance, a different design.
+    maxiter : int
+        Iteration limit of the Nelder-Mead search over the notch parameters.
+
+    Returns
+    -------
+    TuningResult
+        The tuned controller, its loop and its refined margins.
+
+    Raises
+    ------
+    ValueError
+        If ``k`` is not a case 1-7, the bounds or ``maxiter`` are out of range, ``omega`` is
+        not a valid grid, or no gain meets the bounds (from :func:`resetlab.design.tune_loop`).
+    TypeError
+        If ``plant`` is neither a python-control LTI nor a plant object.
     """
     spec0 = start or case_spec(k).tracking
 
@@ -107,7 +138,34 @@ def tune_case(k: int, plant, omega: NDArray, pm_min_deg: float = 60.0, gm_min_db
 
 
 def case_loop(k: int, plant, spec: TrackingSpec, check_stability: bool = True) -> DualLoop:
-    """Case ``k`` around ``plant`` with the tracking controller ``spec`` (its CgLp and C_s kept)."""
+    """Case ``k`` around ``plant`` with the tracking controller ``spec`` (its CgLp and C_s kept).
+
+    Parameters
+    ----------
+    k : int
+        Case 1-7: its CgLp, shaping filter and NRC.
+    plant : plant object
+        The plant of the loop.
+    spec : TrackingSpec
+        The tracking controller (the CgLp's linear part is put in series with it).
+    check_stability : bool
+        Check that the base-linear closed loop is stable if True.
+
+    Returns
+    -------
+    resetlab.loop.DualLoop
+        The loop.
+
+    Raises
+    ------
+    ValueError
+        If ``k`` is not a case 1-7.
+    TypeError
+        If ``plant`` is neither a python-control LTI nor a plant object.
+    resetlab.loop.UnstableLoopError
+        If ``check_stability`` and a base-linear closed-loop pole is not in the open
+        left half-plane.
+    """
     loop = _loop(k, plant, spec)
     if check_stability:
         loop.check_stable()
@@ -117,8 +175,21 @@ def case_loop(k: int, plant, spec: TrackingSpec, check_stability: bool = True) -
 def save_tuned(tuned: dict[int, TuningResult], path: Path | str, grid_hz: tuple) -> Path:
     """Write the tuned controllers (Table V's fields per case) and their grid as JSON.
 
-    ``grid_hz`` is ``(f_min_hz, f_max_hz, n_points)`` of the tuning grid. Written to
-    a temporary name and renamed, so an interrupted write leaves no half file.
+    Written to a temporary name and renamed, so an interrupted write leaves no half file.
+
+    Parameters
+    ----------
+    tuned : dict of int to TuningResult
+        ``{case: result}`` of :func:`tune_case`.
+    path : pathlib.Path or str
+        The JSON file (its folder is created if missing).
+    grid_hz : tuple
+        ``(f_min_hz, f_max_hz, n_points)`` of the tuning grid [Hz, Hz, -].
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -134,6 +205,19 @@ def save_tuned(tuned: dict[int, TuningResult], path: Path | str, grid_hz: tuple)
 
 def load_tuned(path: Path | str, grid_hz: tuple) -> dict[int, TrackingSpec]:
     """The tuned controllers written by :func:`save_tuned`, ``{case: TrackingSpec}``.
+
+    Parameters
+    ----------
+    path : pathlib.Path or str
+        The JSON file.
+    grid_hz : tuple
+        ``(f_min_hz, f_max_hz, n_points)`` the controllers must have been tuned on
+        [Hz, Hz, -].
+
+    Returns
+    -------
+    dict of int to TrackingSpec
+        The tuned controller of each case.
 
     Raises
     ------

@@ -15,8 +15,8 @@ does not give and the stage has. Two models are kept, selectable by name:
   three Case 1 cells: 100 Hz (which ``A`` dominates), 20 Hz (which ``h`` dominates) and 1 Hz
   (which ``sigma`` dominates).
 - ``"linear"``: the linear plant and white sensor noise alone; ``A`` and ``sigma`` on Case 1 at
-  100 and 1 Hz (:func:`resetlab.experiment.calibrate_amplitude_noise`). Until the hysteresis
-  model it was the only one.
+  100 and 1 Hz (:func:`resetlab.experiment.calibrate_amplitude_noise`). It shows what the
+  linear plant alone gives, and its ``A`` and ``sigma`` start the hysteresis model's fit.
 
 Why hysteresis, and why only it: ``docs/studies/table7/REPORT.md`` computes every candidate's
 Table VII before fitting anything. Of hysteresis, creep, 1/f noise and ADC/DAC quantisation,
@@ -127,12 +127,20 @@ class VirtualStage:
     provenance : dict
         How the parameters were obtained (cells, targets, values reached, method).
 
+    Raises
+    ------
+    ValueError
+        If ``model`` is unknown, ``amplitude`` is not finite and > 0, ``noise_std`` or
+        ``width_ratio`` not finite and >= 0, or ``width_ratio`` is not 0 for the linear model.
+    TypeError
+        If ``plant`` is not a ModalPlant.
+
     Examples
     --------
     >>> from resetlab.paper.virtual_stage import load_virtual_stage
     >>> st = load_virtual_stage()
     >>> st.model, round(100 * st.width_ratio, 2), st.hysteresis.n_plays
-    ('hysteresis', 2.73, 64)
+    ('hysteresis', 2.74, 64)
     """
 
     model: str
@@ -160,15 +168,34 @@ class VirtualStage:
 
     @property
     def hysteresis(self) -> PrandtlIshlinskii | None:
-        """The actuator's operator (None for the linear model): :meth:`PrandtlIshlinskii.uniform`
-        at the triangle's input amplitude ``A/G(0)``, in-phase gain normalised to 1."""
+        """The actuator's operator (None for the linear model).
+
+        :meth:`PrandtlIshlinskii.uniform` at the triangle's input amplitude ``A/G(0)``,
+        in-phase gain normalised to 1.
+        """
         if self.model == "linear":
             return None
         return _operator(self.amplitude / self.plant.dc_gain, self.width_ratio, self.n_plays)
 
     @staticmethod
     def periods(f_hz: float) -> int:
-        """Whole periods of the RMS window at ``f_hz`` (at least 2, spanning at least 0.2 s)."""
+        """Whole periods of the RMS window at ``f_hz`` (at least 2, spanning at least 0.2 s).
+
+        Parameters
+        ----------
+        f_hz : float
+            Triangle frequency [Hz], > 0.
+
+        Returns
+        -------
+        int
+            The number of periods.
+
+        Raises
+        ------
+        ValueError
+            If ``f_hz`` is not > 0.
+        """
         return _periods(f_hz)
 
     def run(self, loop: DiscreteLoop, f_hz: float, *, noise: bool = True) -> SimulationResult:
@@ -191,18 +218,73 @@ class VirtualStage:
                     self.hysteresis, self.seed)
 
     def rms(self, loop: DiscreteLoop, f_hz: float, *, noise: bool = True) -> float:
-        """One Table VII cell: the RMS of ``e = r - y_m`` over the run's window [um]."""
+        """One Table VII cell: the RMS of ``e = r - y_m`` over the run's window [um].
+
+        Parameters
+        ----------
+        loop : DiscreteLoop
+            The loop discretised at :data:`resetlab.paper.SAMPLE_TIME`.
+        f_hz : float
+            Triangle frequency [Hz].
+        noise : bool
+            False: the same run without sensor noise.
+
+        Returns
+        -------
+        float
+            The RMS tracking error [um].
+
+        Raises
+        ------
+        TypeError
+            If ``loop`` is not a DiscreteLoop.
+        ValueError
+            If ``f_hz`` is out of range.
+        resetlab.sim.SimulationDivergedError
+            If the run diverges.
+        """
         return _cell(loop, f_hz, self.amplitude, self.noise_std if noise else 0.0,
                      self.hysteresis, self.seed)
 
     def table(self, loops: Mapping[int, DiscreteLoop], f_hz: Sequence[float] = TABLE_VII_HZ, *,
               noise: bool = True) -> dict[int, NDArray[np.float64]]:
-        """Table VII on this stage: ``{case: RMS at each frequency}`` [um]."""
+        """Table VII on this stage: ``{case: RMS at each frequency}`` [um].
+
+        Parameters
+        ----------
+        loops : mapping of int to DiscreteLoop
+            ``{case: loop}``, each discretised at :data:`resetlab.paper.SAMPLE_TIME`.
+        f_hz : sequence of float
+            Triangle frequencies [Hz] (default Table VII's, :data:`TABLE_VII_HZ`).
+        noise : bool
+            False: the same runs without sensor noise.
+
+        Returns
+        -------
+        dict of int to ndarray
+            The RMS tracking errors [um] of each case, one per frequency.
+
+        Raises
+        ------
+        TypeError
+            If a loop is not a DiscreteLoop.
+        ValueError
+            If a frequency is out of range.
+        resetlab.sim.SimulationDivergedError
+            If a run diverges.
+        """
         return {k: np.array([self.rms(dl, f, noise=noise) for f in f_hz]) for k, dl in
                 loops.items()}
 
     def to_dict(self) -> dict:
-        """The stage's parameters and provenance (the JSON of :func:`save_virtual_stages`)."""
+        """The stage's parameters and provenance (the JSON of :func:`save_virtual_stages`).
+
+        Returns
+        -------
+        dict
+            ``model``, ``amplitude_um``, ``noise_std_um``, ``width_ratio``, ``n_plays``,
+            ``noise_seed`` and ``provenance`` (the plant is not included).
+        """
         return {"model": self.model, "amplitude_um": self.amplitude,
                 "noise_std_um": self.noise_std, "width_ratio": self.width_ratio,
                 "n_plays": self.n_plays, "noise_seed": self.seed,
@@ -442,7 +524,20 @@ def check_recorded(calibration: StageCalibration, recorded: VirtualStage,
 
 
 def save_virtual_stages(stages: Sequence[VirtualStage], path: Path | str) -> Path:
-    """Write virtual stages (one per model) as the JSON :func:`load_virtual_stage` reads."""
+    """Write virtual stages (one per model) as the JSON :func:`load_virtual_stage` reads.
+
+    Parameters
+    ----------
+    stages : sequence of VirtualStage
+        The stages (one of each model; a later stage of the same model replaces an earlier).
+    path : pathlib.Path or str
+        The JSON file (its folder must exist).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
     out = Path(path)
     data = {"schema": "resetlab.virtual_stage/1",
             "note": "the tracking experiment's virtual stage (resetlab.paper.virtual_stage)",
@@ -452,14 +547,26 @@ def save_virtual_stages(stages: Sequence[VirtualStage], path: Path | str) -> Pat
 
 
 def virtual_stage_source_path(root: Path | str) -> Path:
-    """Where the recorded calibration lives in the checkout at ``root``."""
+    """Where the recorded calibration lives in the checkout at ``root``.
+
+    Parameters
+    ----------
+    root : pathlib.Path or str
+        The checkout's top folder.
+
+    Returns
+    -------
+    pathlib.Path
+        ``root/lib/resetlab/paper/data/virtual_stage_p621.json`` (whether or not it exists).
+    """
     return Path(root) / "lib" / "resetlab" / "paper" / VIRTUAL_STAGE_RESOURCE
 
 
 def growth_exponent(f_hz: Sequence[float], rms: Sequence[float],
                     band_hz: tuple[float, float] = GROWTH_BAND_HZ) -> float:
-    """How fast the tracking error grows with frequency: the least-squares slope of
-    ``log RMS`` against ``log f`` over the frequencies in ``band_hz`` (Table VII's 5, 10, 20
+    """How fast the tracking error grows with frequency: the slope of ``log RMS`` on ``log f``.
+
+    The least-squares slope over the frequencies in ``band_hz`` (Table VII's 5, 10, 20
     and 50 Hz by default; the paper's Case 1 gives 0.64, the linear stage 1.09).
 
     Parameters

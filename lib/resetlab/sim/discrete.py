@@ -17,9 +17,9 @@ time:
 
 A missing block is 1 for ``C_pre`` and ``C_pos``, 0 for ``C_par``, and absent for
 ``C_d`` and ``C_s``. For a DualLoop, ``C_pre = 1``, no ``C_par`` and
-``C_pos = C_t``: the loop of paper Fig. 2, discretised exactly as before the
-general structure existed (the same matrices and sums, so the same numbers bit
-for bit).
+``C_pos = C_t``: the loop of paper Fig. 2, whose absent blocks add no state and no
+term to the matrices or the sums (a ``C_pre`` of 1 gives the reset element ``e``
+itself).
 
 **Controllers.** ``C_pre``, ``C_par``, ``C_pos``, ``C_d``, ``C_s`` and the flow
 of the reset element are discretised with Tustin by python-control

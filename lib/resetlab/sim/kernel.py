@@ -15,14 +15,14 @@ step). How it is fast:
   multiply and one add per nonzero entry (a 30-state paper loop has 320 nonzero entries
   in ``[F; H F]`` out of 1050, the delay buffer being mostly zeros). The entries are
   *values* passed at run time, so all loops of one pattern share one compiled function
-  (the paper's seven cases on one plant have three patterns). The sums keep the order of
-  the previous kernel's four-column sweep and no multiply-add is fused, so a loop run
-  alone gives the previous kernel's results bit for bit (zero entries are left out:
-  adding an exact zero changes no sum). That matters where a trigger hovers at rounding
-  level (a noiseless 1 Hz triangle: ``e_s`` of 1e-17 for long stretches), where any other
-  order of the sums moves reset instants. (In one call of loops of different sizes the
-  previous kernel padded every loop to the largest, which regrouped the last columns of
-  the smaller ones; here every loop keeps its own sums, whatever it is run with.)
+  (the paper's seven cases on one plant have three patterns). The sums are taken in one
+  fixed order, that of a dense sweep over four columns at a time (:class:`_Layout`), and no
+  multiply-add is fused, so a loop gives the dense sweep's results bit for bit (zero
+  entries are left out: adding an exact zero changes no sum). That matters where a trigger
+  hovers at rounding level (a noiseless 1 Hz triangle: ``e_s`` of 1e-17 for long
+  stretches), where any other order of the sums moves reset instants. In one call of loops
+  of different sizes no loop is padded to another's size, so every loop keeps its own
+  sums, whatever it is run with.
 - **Compiled once per machine.** The source goes to a cache folder
   (:func:`cache_dir`), named by the hash of its text, and is imported from there with
   numba's ``cache=True``: a new pattern compiles once (1.5 s for 5 states, 3-5 s for
@@ -38,8 +38,8 @@ step). How it is fast:
   (key suffix ``-pi``): after the reset the plant's input ``u_p = Phi(u)`` is computed, play
   by play, and ``u_p - u`` enters the state update through the input-disturbance column, so
   the plant sees ``u_p`` while the controllers' equations are untouched. The plays are part
-  of the checked state (restored on a replay). The variant without the operator does the
-  previous template's arithmetic line for line (four more arguments, unread); with the
+  of the checked state (restored on a replay). The function without the operator does the
+  plain step's arithmetic line for line (four more arguments, unread); with the
   identity operator (no plays, unit weights) the variant gives the same numbers bit for bit
   (it adds exactly 0). The clamps are branch-free (one loop the compiler vectorises, the sum
   in index order after it): with 64 plays a step of the paper's loop costs about 1.5 times
@@ -90,15 +90,15 @@ _OUT = ("y", "e", "es", "ur", "u")  # rows of H, J; then "er" (H_er, J_er) if th
 
 @dataclass(frozen=True)
 class _Layout:
-    """The terms of the generated step, in the order of the previous kernel's sums.
+    """The terms of the generated step, in the order of the dense column sweep's sums.
 
     The state is ``za = (z, H z)`` (``n + 5`` values; ``n + 6`` with ``H_er z`` when the
     reset element's input ``e_r`` is not ``e``, see :func:`_needs_er`) and one step computes
-    ``za+ = [F; H F] z + [G; H G] w`` row by row exactly as the column sweep did: first
+    ``za+ = [F; H F] z + [G; H G] w`` row by row in the dense column sweep's order: first
     ``(g_0 w_0 + g_1 w_1) + g_2 w_2``, then each block of four columns ``j..j+3`` as
     ``(c_j z_j + c_j+1 z_j+1) + (c_j+2 z_j+2 + c_j+3 z_j+3)``, then the last ``n % 4``
     columns one by one. Zero entries are left out, which changes no sum (adding an exact
-    zero is exact), so the results are the previous kernel's bit for bit.
+    zero is exact), so the results are the dense sweep's bit for bit.
 
     ``start[i]`` / ``start_nd[i]``: the ``(position, variable)`` input terms of row ``i``
     without / with noise or disturbance; ``blocks[i]``: per block, its terms; ``rest[i]``:
@@ -129,9 +129,9 @@ def _needs_er(m: ClosedLoopMatrices) -> bool:
 
 
 def _stacked(m: ClosedLoopMatrices) -> dict[str, NDArray]:
-    """``[F; H F]``, ``[G; H G]``, ``J`` and ``H`` as the previous kernel's ``stack`` made them,
+    """``[F; H F]``, ``[G; H G]``, ``J`` and ``H`` stacked row-wise (``np.vstack``),
     with the rows ``H_er F``, ``H_er G`` and ``J_er`` after them when :func:`_needs_er`
-    (``H F`` itself is the same product as before: the ``e_r`` row is computed on its own)."""
+    (the ``e_r`` row is a product of its own, so ``H F`` is the same with or without it)."""
     FA, GA, J = [m.F, m.H @ m.F], [m.G, m.H @ m.G], [m.J]
     if _needs_er(m):
         FA.append((m.H_er @ m.F)[None, :])
@@ -198,7 +198,7 @@ def _products(terms) -> list[str]:
 
 
 def _block(terms, cols) -> str | None:
-    """One block of four columns as the column sweep summed it: ``(p0 + p1) + (p2 + p3)``."""
+    """One block of four columns in the column sweep's order: ``(p0 + p1) + (p2 + p3)``."""
     left = [f"v[{p}] * {x}" for p, x in terms if int(x[1:]) % 4 < 2]
     right = [f"v[{p}] * {x}" for p, x in terms if int(x[1:]) % 4 >= 2]
     halves = [_sum(h) for h in (left, right) if h]
@@ -210,7 +210,7 @@ def _source(lay: _Layout, cache: bool, act: bool = False) -> str:
     computes); every size and index is a literal. With ``act`` the plant's input passes
     through the Prandtl-Ishlinskii operator of the arguments ``thr, wts, apar`` (the input
     disturbance column carries ``Phi(u) - u``); without it those arguments are not read
-    and the code does the previous template's arithmetic, line for line."""
+    and the code does the plain step's arithmetic, line for line."""
     n, r0, nr, no = lay.n, lay.r0, lay.nr, lay.no
     names = _OUT + ("er",) * (no - 5)
     e_r = "er" if no > 5 else "e"  # the reset element's input

@@ -348,7 +348,7 @@ def simulate(loop: ResetLoop | DiscreteLoop, reference: ArrayLike, dt: float | N
         The actuator's rate-independent hysteresis between the commanded input ``u``
         and the plant: the plant is driven by ``u_p = Phi(u)`` (plays from 0 at the
         start), recorded as ``u_p`` of the result; the controllers still see ``y`` and
-        give ``u`` as before. None (default): the plant's input is ``u``.
+        give ``u`` as without it. None (default): the plant's input is ``u``.
 
     Returns
     -------
