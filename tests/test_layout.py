@@ -86,6 +86,139 @@ def test_core_modules_do_not_import_the_paper_suite():
     assert not bad, f"core modules import {PAPER}: {bad}"
 
 
+# -- imports that show the design --------------------------------------------------------------
+def _resolve(node: ast.ImportFrom, package: str) -> str:
+    if not node.level:
+        return node.module
+    base = package.split(".")
+    base = base[: len(base) - (node.level - 1)]
+    return ".".join(base + ([node.module] if node.module else []))
+
+
+def _library_modules() -> dict[str, tuple[Path, str]]:
+    """``module -> (file, package)`` for every module of lib/resetlab."""
+    out = {}
+    for path in sorted(LIB.rglob("*.py")):
+        module, package = _module_name(path)
+        out[module] = (path, package)
+    return out
+
+
+def private_imports(source: str, package: str) -> list[str]:
+    """``module.name`` of each underscore name imported from a resetlab module (dunder names
+    aside): a helper shared between modules is public in an underscore module."""
+    out = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.ImportFrom):
+            mod = _resolve(node, package)
+            if mod == "resetlab" or mod.startswith("resetlab."):
+                out += [f"{mod}.{a.name}" for a in node.names
+                        if a.name.startswith("_") and not a.name.startswith("__")]
+    return out
+
+
+def function_imports(source: str, package: str) -> list[str]:
+    """resetlab modules imported inside a function body (what a cycle is dodged with)."""
+    out = []
+    for fn in ast.walk(ast.parse(source)):
+        if isinstance(fn, ast.FunctionDef | ast.AsyncFunctionDef):
+            for node in ast.walk(fn):
+                if isinstance(node, ast.ImportFrom):
+                    mod = _resolve(node, package)
+                    if mod == "resetlab" or mod.startswith("resetlab."):
+                        out.append(f"{fn.name}: {mod}")
+                elif isinstance(node, ast.Import):
+                    out += [f"{fn.name}: {a.name}" for a in node.names
+                            if a.name.split(".")[0] == "resetlab"]
+    return out
+
+
+def module_graph(modules: dict[str, tuple[Path, str]]) -> dict[str, set[str]]:
+    """``module -> modules of the library it imports when it is imported``: the imports at
+    its top level (``if TYPE_CHECKING`` blocks and ``if __name__ == "__main__"`` left out);
+    ``from X import y`` is an edge to ``X.y`` when that is a module, else to ``X``."""
+    graph = {}
+    for module, (path, package) in modules.items():
+        edges = set()
+        for node in ast.parse(path.read_text()).body:
+            if isinstance(node, ast.Import):
+                edges |= {a.name for a in node.names if a.name in modules}
+            elif isinstance(node, ast.ImportFrom):
+                mod = _resolve(node, package)
+                for a in node.names:
+                    target = f"{mod}.{a.name}" if f"{mod}.{a.name}" in modules else mod
+                    if target in modules and target != module:
+                        edges.add(target)
+        graph[module] = edges
+    return graph
+
+
+def find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
+    """One import cycle of ``graph`` (its modules in order, the first repeated), or None."""
+    state: dict[str, int] = {}
+    stack: list[str] = []
+
+    def visit(m: str) -> list[str] | None:
+        state[m] = 1
+        stack.append(m)
+        for n in sorted(graph.get(m, ())):
+            if state.get(n) == 1:
+                return stack[stack.index(n):] + [n]
+            if n not in state:
+                found = visit(n)
+                if found:
+                    return found
+        stack.pop()
+        state[m] = 2
+        return None
+
+    for m in sorted(graph):
+        if m not in state:
+            found = visit(m)
+            if found:
+                return found
+    return None
+
+
+@pytest.mark.parametrize("source, package, private, inner", [
+    ("from .sim.run import _as_discrete, simulate", "resetlab", ["resetlab.sim.run._as_discrete"],
+     []),
+    ("from ..loop import __version__, DualLoop", "resetlab.sim", [], []),
+    ("def f():\n    from .stage import load_stage\n", "resetlab.paper", [],
+     ["f: resetlab.paper.stage"]),
+    ("def f():\n    import resetlab.plant\n    import argparse\n", "resetlab", [],
+     ["f: resetlab.plant"]),
+    ("def f():\n    from numpy import sin\n", "resetlab", [], []),
+])
+def test_the_import_rules_see_every_form(source, package, private, inner):
+    assert private_imports(source, package) == private
+    assert function_imports(source, package) == inner
+
+
+def test_the_cycle_finder_finds_a_cycle():
+    assert find_cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == ["a", "b", "c", "a"]
+    assert find_cycle({"a": {"b"}, "b": {"c"}, "c": set()}) is None
+
+
+def test_no_private_name_is_imported_across_modules():
+    bad = {m: private_imports(path.read_text(), package)
+           for m, (path, package) in _library_modules().items()}
+    assert not {m: v for m, v in bad.items() if v}
+
+
+def test_no_library_import_inside_a_function():
+    bad = {m: function_imports(path.read_text(), package)
+           for m, (path, package) in _library_modules().items()}
+    assert not {m: v for m, v in bad.items() if v}
+
+
+def test_the_modules_import_each_other_without_a_cycle():
+    modules = _library_modules()
+    graph = module_graph(modules)
+    assert "resetlab.paper.figures" in graph["resetlab.paper.scorecard_cli"]
+    assert find_cycle(graph) is None
+
+
 @pytest.mark.slow
 def test_importing_the_core_does_not_load_the_paper_suite():
     """In a fresh interpreter: every core module imported, resetlab.paper still not loaded."""

@@ -24,7 +24,15 @@ from numpy.testing import assert_allclose
 import resetlab as rl
 from resetlab import experiment, signals
 from resetlab.loop import UnstableLoopError
-from resetlab.paper import SAMPLE_TIME, claims, figures, load_stage, paper_case, scorecard
+from resetlab.paper import (
+    SAMPLE_TIME,
+    claims,
+    figures,
+    load_stage,
+    paper_case,
+    scorecard,
+    scorecard_cli,
+)
 from resetlab.paper.results import find_root, load_expected, read_results
 from resetlab.paper.scorecard import (
     TABLE_VII_HZ,
@@ -424,7 +432,7 @@ def test_command_line_scores_a_file_beside_the_cases(tmp_path, capsys):
     spec = tmp_path / "mine.json"
     spec.write_text((find_root() / "lib/resetlab/paper/data/specs/case7.json").read_text()
                     .replace('"name": "Case 7"', '"name": "mine"'))
-    assert scorecard.main([str(spec), "--quick", "--out", str(tmp_path / "out")]) == 0
+    assert scorecard_cli.main([str(spec), "--quick", "--out", str(tmp_path / "out")]) == 0
     out = capsys.readouterr().out
     assert "Case 1" in out and "mine" in out
     with (tmp_path / "out/results/scorecard_cards.csv").open() as fh:
@@ -436,7 +444,7 @@ def test_command_line_scores_a_file_beside_the_cases(tmp_path, capsys):
     assert (tmp_path / "out/figures/scorecard_cards.png").is_file()
     bad = tmp_path / "bad.json"
     bad.write_text(spec.read_text().replace('"f_i_hz"', '"f_i_rad"'))
-    assert scorecard.main([str(bad), "--quick", "--out", str(tmp_path / "out2")]) == 2
+    assert scorecard_cli.main([str(bad), "--quick", "--out", str(tmp_path / "out2")]) == 2
     assert "tracking.f_i_rad: unknown field (did you mean 'f_i_hz'?" in capsys.readouterr().out
 
 

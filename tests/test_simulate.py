@@ -8,6 +8,8 @@ from numpy.testing import assert_allclose, assert_array_equal
 import resetlab as rl
 from resetlab.paper import load_stage, paper_case
 from resetlab.sim import DiscretePlant
+from resetlab.sim.discrete import discretise_reset_element
+from resetlab.sim.run import simulate_runs
 from resetlab.units import hz_to_rad, rad_to_deg
 
 DT = 30e-6
@@ -341,11 +343,7 @@ def _reference_kernel():
 
 def _reset_element_loop(reset, shaping=None):
     """The DiscreteLoop simulate_reset_element builds (a reset element alone, open loop)."""
-    from resetlab.sim.discrete import _assemble, _empty_plant, _tustin
-
-    plant, flow, cs = _empty_plant(DT), _tustin(reset.base_linear, DT, False), _tustin(shaping, DT)
-    return rl.sim.DiscreteLoop(DT, plant, None, None, reset, flow, cs,
-                               _assemble(DT, plant, reset, flow, shaping=cs))
+    return discretise_reset_element(reset, shaping, DT)
 
 
 def _assert_same_run(res, ref):
@@ -405,8 +403,6 @@ def test_divergence_step_is_exact(cases, plant, gain):
 def test_threads_and_ragged_runs_equal_single_runs(cases):
     """Many runs (spread over threads) and runs of different lengths in one kernel call give
     exactly the runs simulated one by one."""
-    from resetlab.sim.run import _simulate_runs
-
     dls = [cases[k][1] for k in (1, 4, 7)]
     refs = np.vstack([np.sin(hz_to_rad(f) * np.arange(30000) * DT) for f in (40.0, 90.0, 170.0,
                                                                           260.0)] * 3)
@@ -416,7 +412,7 @@ def test_threads_and_ragged_runs_equal_single_runs(cases):
         assert_array_equal(res.u, one.u)
         assert_array_equal(res.reset_indices, one.reset_indices)
     lengths = [30000, 7000, 12345, 2]
-    ragged = _simulate_runs(dls, [2, 0, 1, 2], [refs[i, :n] for i, n in enumerate(lengths)])
+    ragged = simulate_runs(dls, [2, 0, 1, 2], [refs[i, :n] for i, n in enumerate(lengths)])
     for (i, n), res in zip(enumerate(lengths), ragged, strict=True):
         one = rl.simulate(dls[[2, 0, 1, 2][i]], refs[i, :n])
         assert res.t.size == n

@@ -40,12 +40,12 @@ import math
 import numbers
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._validate import as_frequencies, count, describe, finite_scalar, positive_scalar
+from .hysteresis import PrandtlIshlinskii
 from .loop import ResetLoop
 from .margins import LoopMargins, loop_margins
 from .signals import (
@@ -57,10 +57,7 @@ from .signals import (
     whole_periods,
 )
 from .sim import DiscreteLoop, SimulationResult, simulate
-from .sim.run import _as_discrete, _common_dt, _noise_source, _simulate_runs
-
-if TYPE_CHECKING:
-    from .hysteresis import PrandtlIshlinskii
+from .sim.run import as_discrete, common_dt, noise_source, simulate_runs
 
 __all__ = [
     "MeasuredResponse",
@@ -404,8 +401,8 @@ def _sine_runs(loops, omega, dt, settle, settle_periods, min_periods, min_window
     if not seq:
         raise TypeError(f"loops must be a ResetLoop (DualLoop included), a DiscreteLoop or a "
                         f"non-empty sequence of them; got {describe(loops)}")
-    dls = [_as_discrete(lp, dt, f"loops[{i}]") for i, lp in enumerate(seq)]
-    dt = _common_dt(dls)
+    dls = [as_discrete(lp, dt, f"loops[{i}]") for i, lp in enumerate(seq)]
+    dt = common_dt(dls)
     w = np.sort(as_frequencies(omega).reshape(-1))
     settle = finite_scalar(settle, "settle")
     if settle < 0:
@@ -426,7 +423,7 @@ def _run_sines(dls: list[DiscreteLoop], wc: NDArray, n_settle: NDArray, n_win: N
     without ``harmonics`` only the resets per period (the rest 0)."""
     runs = [(i, j) for i in range(len(dls)) for j in range(wc.size)]
     lengths = np.array([n_settle[j] + n_win[j] for _, j in runs])
-    source = _noise_source(noise_std, seed)
+    source = noise_source(noise_std, seed)
     out = np.zeros((len(runs), 5), dtype=complex)
     times = {}
     for group in _batches(lengths, MAX_BATCH_SAMPLES):
@@ -438,7 +435,7 @@ def _run_sines(dls: list[DiscreteLoop], wc: NDArray, n_settle: NDArray, n_win: N
             refs.append(a * np.sin(wc[runs[g][1]] * times[n]))
         noise = None if source is None else source[0].normal(0.0, source[1],
                                                             int(lengths[group].sum()))
-        res = _simulate_runs(dls, [runs[g][0] for g in group], refs, noise, nonlinearity)
+        res = simulate_runs(dls, [runs[g][0] for g in group], refs, noise, nonlinearity)
         for g, rr in zip(group, res, strict=True):
             j = runs[g][1]
             if harmonics:
@@ -581,7 +578,7 @@ def tracking_run(loop: ResetLoop | DiscreteLoop, omega: float, amplitude: float,
     SimulationDivergedError
         If the run diverges.
     """
-    dl = _as_discrete(loop, dt, "loop")
+    dl = as_discrete(loop, dt, "loop")
     w = positive_scalar(omega, "omega")
     m = count(periods, "periods")
     s = finite_scalar(settle, "settle")

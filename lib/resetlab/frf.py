@@ -97,6 +97,7 @@ from scipy.linalg import matrix_balance, null_space
 from scipy.optimize import least_squares, minimize_scalar
 from scipy.special import spence
 
+from ._files import write_text
 from ._validate import as_frequencies, count, describe, finite_scalar
 from .plant import DelayedPlant
 from .units import db_to_mag, deg_to_rad, hz_to_rad, mag_to_db, rad_to_deg, rad_to_hz
@@ -388,10 +389,7 @@ def save_frf(frd: ct.FrequencyResponseData, path: Path | str, *, magnitude: str 
     lines += [f"{f!r},{m!r},{p!r}" for f, m, p in zip(
         rad_to_hz(w).tolist(), np.asarray(mag).tolist(),
         rad_to_deg(np.unwrap(np.angle(h))).tolist(), strict=True)]
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    return path
+    return write_text(path, "\n".join(lines) + "\n")
 
 
 # -- delay: the phase in excess of the minimum-phase one -----------------------------------------

@@ -20,7 +20,7 @@ from ._validate import as_frequencies, harmonic_order, siso_lti
 from .lti import evaluate
 from .reset import ResetElement
 
-__all__ = ["hosidf", "trigger_phase"]
+__all__ = ["hosidf", "hosidf_at_phase", "trigger_phase"]
 
 
 def trigger_phase(shaping: ct.LTI | None, omega: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -129,12 +129,39 @@ def hosidf(R: ResetElement, omega: ArrayLike, n: int = 1, shaping: ct.LTI | None
     if n % 2 == 0:
         return np.zeros(w_in.shape, dtype=complex)
     w = w_in.reshape(-1)
-    return _hosidf_at_phase(R, w, trigger_phase(shaping, w), n).reshape(w_in.shape)
+    return hosidf_at_phase(R, w, trigger_phase(shaping, w), n).reshape(w_in.shape)
 
 
-def _hosidf_at_phase(R: ResetElement, w: NDArray, phi: NDArray, n: int
-                     ) -> NDArray[np.complex128]:
-    """:func:`hosidf` of odd order ``n`` on the flat grid ``w`` with trigger phase ``phi``."""
+def hosidf_at_phase(R: ResetElement, w: NDArray, phi: NDArray, n: int
+                    ) -> NDArray[np.complex128]:
+    """The HOSIDF of odd order ``n`` with the trigger phase given (what :func:`hosidf` computes).
+
+    For callers that evaluate several orders on one grid: the trigger phase
+    (:func:`trigger_phase`) is computed once and passed to each order. The arguments are
+    taken as :func:`hosidf` checks them; nothing is checked again here.
+
+    Parameters
+    ----------
+    R : ResetElement
+        The reset element.
+    w : ndarray of float, 1-D
+        Angular frequencies [rad/s], finite and > 0.
+    phi : ndarray of float
+        The trigger phase ``angle C_s(j w)`` at each frequency [rad].
+    n : int
+        Odd harmonic order >= 1.
+
+    Returns
+    -------
+    ndarray of complex
+        ``H_n(j w)``, the shape of ``w``.
+
+    Raises
+    ------
+    ValueError
+        If the element has no periodic steady state at a frequency, or a frequency hits
+        an eigenvalue of ``A_R`` on the imaginary axis.
+    """
     if R.n_states == 1:
         return _hosidf_scalar(R, w, phi, n)
     theta = _theta(R, w, phi, n)  # (m, nr, 1)

@@ -30,13 +30,14 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._crossings import periodic_crossings
+from ._fingerprint import fingerprint
 from ._validate import as_frequencies, count, describe, finite_scalar, harmonic_order, siso_lti
 from .cglp import CgLp
-from .hosidf import _hosidf_at_phase, hosidf, trigger_phase
+from .hosidf import hosidf, hosidf_at_phase, trigger_phase
 from .lti import evaluate
 from .margins import LoopMargins, bandwidth, loop_margins
-from .plant import DelayedPlant, ModalPlant
-from .reliability import TriggerReliability, _periodic_crossings, trigger_reliability
+from .reliability import TriggerReliability, trigger_reliability
 from .reset import ResetElement
 from .stability import ResetStability, reset_stability, theta_n
 
@@ -115,38 +116,6 @@ class PseudoSensitivity:
         return self.reliability.sigma_d
 
 
-def _fingerprint(obj: object) -> tuple | None:
-    """The contents of a block as a hashable key, or None if its type is not known here.
-
-    Known: None, numpy arrays, python-control's ``TransferFunction`` and ``StateSpace``,
-    :class:`~resetlab.plant.ModalPlant`, :class:`~resetlab.plant.DelayedPlant` and
-    :class:`~resetlab.reset.ResetElement` (exact types). Keys on contents, not on ``id``:
-    a loop's attributes can be reassigned and python-control's arrays changed in place.
-    """
-    if obj is None:
-        return ("none",)
-    if isinstance(obj, np.ndarray):
-        return ("array", obj.dtype.str, obj.shape, obj.tobytes())
-    kind = type(obj)
-    if kind is ct.TransferFunction:
-        arrays = [np.asarray(a) for rows in (obj.num_array, obj.den_array) for a in rows.flat]
-        return ("tf", repr(obj.dt), obj.ninputs, obj.noutputs,
-                tuple(_fingerprint(a) for a in arrays))
-    if kind is ct.StateSpace:
-        return ("ss", repr(obj.dt)) + tuple(_fingerprint(np.asarray(a))
-                                            for a in (obj.A, obj.B, obj.C, obj.D))
-    if kind is ResetElement:  # frozen, read-only arrays
-        return ("reset", repr(obj.D_R)) + tuple(_fingerprint(a)
-                                                for a in (obj.A_R, obj.B_R, obj.C_R, obj.A_rho))
-    if kind is ModalPlant:  # frozen, floats only (the provenance does not enter)
-        return ("modal", repr((obj.gain, obj.delay, obj.omega_lag,
-                               [(m.omega, m.zeta, m.residue) for m in obj.modes])))
-    if kind is DelayedPlant:  # keyed on its system's contents and its delay
-        inner = _fingerprint(obj.system)
-        return None if inner is None else ("delayed", repr(obj.delay), inner)
-    return None
-
-
 #: Grids whose block responses a ResetLoop remembers (smaller ones cost less to recompute
 #: than to look up; larger ones would hold too much memory), and how many it keeps.
 _MEMO_SIZES = (64, 200_000)
@@ -177,7 +146,7 @@ def _period_stats(ce, cq, basis, peak, count):  # pragma: no cover - compiled
         for k in range(n):
             big = max(big, abs(e[k]))
         peak[i] = big
-        count[i] = _periodic_crossings(q)
+        count[i] = periodic_crossings(q)
 
 
 def _over_period(c_e: NDArray, c_q: NDArray, orders: NDArray, samples: int
@@ -389,7 +358,7 @@ class ResetLoop:
         """
         if not (_MEMO_SIZES[0] <= w.size <= _MEMO_SIZES[1]):
             return compute()
-        prints = tuple(_fingerprint(b) for b in blocks)
+        prints = tuple(fingerprint(b) for b in blocks)
         if any(p is None for p in prints):
             return compute()
         memo = self.__dict__.setdefault("_memo", OrderedDict())
@@ -494,7 +463,7 @@ class ResetLoop:
             flat = w.reshape(-1)
             phi = self._remembered("phase", (self.shaping,), flat,
                                    lambda: trigger_phase(self.shaping, flat))
-            return _hosidf_at_phase(self.reset, flat, phi, n).reshape(w.shape)
+            return hosidf_at_phase(self.reset, flat, phi, n).reshape(w.shape)
 
         return self._remembered(f"hosidf{n}", (self.reset, self.shaping), w, compute)
 

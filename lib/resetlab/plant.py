@@ -46,6 +46,7 @@ import control as ct
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._files import write_text
 from ._validate import (
     as_frequencies,
     count,
@@ -615,7 +616,4 @@ def save_plant(plant: ModalPlant, path: Path | str) -> Path:
     """
     if not isinstance(plant, ModalPlant):
         raise TypeError(f"plant must be a ModalPlant; got {type(plant).__name__}")
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(plant.to_dict(), indent=2) + "\n")
-    return path
+    return write_text(path, json.dumps(plant.to_dict(), indent=2) + "\n")

@@ -33,6 +33,7 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._crossings import periodic_crossings
 from ._validate import count, describe
 
 __all__ = ["TriggerReliability", "trigger_reliability"]
@@ -92,7 +93,7 @@ def _reliability(coef, basis, sigma_t, sigma_d, crossings):  # pragma: no cover 
             if c != 0.0:
                 for k in range(n):
                     q[k] += c * basis[j, k]
-        crossings[i] = _periodic_crossings(q)
+        crossings[i] = periodic_crossings(q)
         sigma_t[i] = np.nan
         sigma_d[i] = np.nan
         # the half period of q1 between its maximum and minimum, in index order
@@ -130,24 +131,6 @@ def _reliability(coef, basis, sigma_t, sigma_d, crossings):  # pragma: no cover 
         b = max(k1, last)
         sigma_t[i] = (b - a) / (n / 2.0)
         sigma_d[i] = _value_reliability(q, q1, dq, nc, a, b)
-
-
-@numba.njit(cache=True, nogil=True, error_model="numpy")
-def _periodic_crossings(q):  # pragma: no cover - compiled
-    """Sign changes of ``q`` around the period; exact zeros carry the last non-zero sign."""
-    n = q.size
-    prev = 0.0
-    for k in range(n - 1, -1, -1):
-        if q[k] != 0.0:
-            prev = 1.0 if q[k] > 0.0 else -1.0
-            break
-    c = 0
-    for k in range(n):
-        s = 1.0 if q[k] > 0.0 else (-1.0 if q[k] < 0.0 else prev)
-        if s * prev < 0.0:
-            c += 1
-        prev = s
-    return c
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")

@@ -53,20 +53,13 @@ feasibility win. PM, GM and the |S| peak hold by construction of ``k_p``. scipy'
 own ``constraints=`` is not used: it evaluates them apart from the objective, in
 the calling process, which a parallel ``map`` would not speed up.
 
-**The prediction of the resets is not enough.** On the paper's cases, against the
-simulated loop at 20 log-spaced frequencies over 20-300 Hz (Case 4: six resets per
-period at 20-83 Hz, five at 96 Hz; Case 5: six at 20-128 Hz; Cases 6-7: two
-everywhere), the pseudo-sensitivity predicts multiple resets with 9 odd harmonics
-for Case 4 nowhere and for Case 5 at 47-72 Hz; with 21 at 23-47 Hz and 23-96 Hz
-(20 Hz missed); with 31 (and 41, the same) at 20-54 Hz and 20-96 Hz. So
-:data:`N_HARMONICS` is 31; even so it misses Case 4 at 62-96 Hz. A search on the
-prediction alone ran into that blind spot: of the first eight distinct designs a
-quick search found, seven met every predicted constraint and reset four to six
-times per period in simulation (``sigma_d``, the reset-value reliability, does not
-separate them either: Case 7 has 0.97 at 23 Hz and resets twice). The simulated
-count is therefore a constraint of the search too (the sampled 30 us loop of
-:mod:`resetlab.sim` at :data:`BUDGETS`' ``n_simulated`` log-spaced frequencies,
-about 20 ms a point), after the predicted one.
+**The simulated count of resets is a constraint too.** The pseudo-sensitivity predicts
+multiple resets with :data:`N_HARMONICS` odd harmonics (fewer harmonics miss more of the
+multiple resets that simulation shows on the paper's Cases 4 and 5, and even 31 miss some),
+and a search on the prediction alone finds designs that meet every predicted constraint and
+reset four to six times per period in simulation. So each point that passes the prediction
+is simulated too (the sampled 30 us loop of :mod:`resetlab.sim` at :data:`BUDGETS`'
+``n_simulated`` log-spaced frequencies over 20-300 Hz), and its resets counted.
 
 **Afterwards** the best distinct feasible points of the whole history (Chebyshev
 distance at least :data:`DISTINCT` in the normalised box) are refined (the gain
@@ -77,13 +70,11 @@ GM and the |S| peak measured from sine responses as a lab would,
 :mod:`resetlab.experiment`). The winner is the best candidate that passes: with
 ``confirm="resets"`` (the default) two simulated resets per period everywhere; with
 ``confirm="margins"`` also the measured PM, GM and |S| peak, its gain lowered
-(2 % steps, then bisection) until they hold. The describing function is optimistic
-on strongly resetting designs: on the full search's winner (40 deg of lead,
-``gamma`` -0.28, omega_r at 24 Hz) the measured phase of ``L`` over 370-520 Hz
-lies up to 12 deg above and 8 deg below the HOSIDF's (the same with 5 us steps as
-with 30 us: not the sampling), and the measured PM is 52 deg where the HOSIDF
-gives 60 (Case 7: 64.8 against 66.1). Measured that way, the PM is not monotonic
-in the gain, so the lowered gain is one that holds, not always the largest.
+(2 % steps, then bisection) until they hold. The describing function is optimistic on
+strongly resetting designs (the measured phase of ``L`` near the crossover departs from the
+HOSIDF's, with any sample time: the ``design`` notebook shows the measured and predicted
+margins of the committed Case 8), and measured that way the PM is not monotonic in the gain,
+so the lowered gain is one that holds, not always the largest.
 """
 
 from __future__ import annotations
@@ -99,7 +90,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import brentq, differential_evolution, minimize_scalar
 
-from .._validate import count, describe
+from .._validate import count, describe, positive_scalar
 from ..cglp import CgLp, design_cglp
 from ..experiment import measure_resets, measure_responses
 from ..loop import DualLoop, ResetLoop, UnstableLoopError
@@ -118,7 +109,10 @@ from .cases import (
     case_loop_blocks,
     tracking_controller,
 )
+from .results import claim, result
 from .spec import SCHEMA, load_spec
+from .stage import load_stage
+from .tuning import tune_case
 
 __all__ = [
     "PM_MIN_DEG",
@@ -760,18 +754,9 @@ def _loop(plant, damping, p: dict[str, float], k_p: float,
                     cg.reset_element, cs, check_stability=False)
 
 
-def _positive(value: object, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not (
-            math.isfinite(value) and value > 0):
-        raise ValueError(f"{name} must be a finite number > 0; got {describe(value)}")
-    return float(value)
-
-
 def _plant(plant):
     """``plant``, or the calibrated stage for None; a TypeError for what is no plant."""
     if plant is None:
-        from .stage import load_stage
-
         return load_stage()
     if not callable(plant):
         raise TypeError(f"plant must be a plant object or a python-control LTI; got "
@@ -820,7 +805,7 @@ def build_loop(parameters: Mapping[str, float], k_p: float, plant=None,
     True
     """
     p = _check_parameters(parameters)
-    k = _positive(k_p, "k_p")
+    k = positive_scalar(k_p, "k_p", unit="1")
     plant = _plant(plant)
     damping = case_loop_blocks(7, plant)["damping"]
     try:
@@ -863,7 +848,7 @@ def design_spec(parameters: Mapping[str, float], k_p: float, name: str,
         As :func:`build_loop`.
     """
     p = _check_parameters(parameters)
-    t = _tracking(p, _positive(k_p, "k_p"))
+    t = _tracking(p, positive_scalar(k_p, "k_p", unit="1"))
     return load_spec({
         "schema": SCHEMA, "name": name, "description": description,
         "damping": {"type": "nrc", "gamma": float(NRC_GAMMA),
@@ -1059,7 +1044,7 @@ def evaluate_design(parameters: Mapping[str, float], plant=None, *, k_p: float |
     (309.9, 's_peak', True)
     """
     p = _check_parameters(parameters)
-    k = None if k_p is None else _positive(k_p, "k_p")
+    k = None if k_p is None else positive_scalar(k_p, "k_p", unit="1")
     n_m = count(n_margins, "n_margins", 100)
     n_r = count(n_resets, "n_resets", 2)
     n_s = count(n_simulated, "n_simulated", 2)
@@ -1256,7 +1241,7 @@ def confirm_by_simulation(loop: DualLoop, *, n_frequencies: int = _N_CONFIRM_FRE
     """
     loop = _as_loop(loop)
     n = count(n_frequencies, "n_frequencies", 2)
-    dt = _positive(dt, "dt")
+    dt = positive_scalar(dt, "dt", unit="s")
     (band,) = measure_responses(loop, hz_to_rad(np.geomspace(*RESETS_BAND_HZ, n)), dt=dt,
                                 settle=0.15)
     nr = band.resets_per_period
@@ -1642,8 +1627,6 @@ def case7_baselines(plant=None, *, simulate: bool = True,
     TypeError
         If ``plant`` is not a plant.
     """
-    from .tuning import tune_case
-
     plant = _plant(plant)
     damping = case_loop_blocks(7, plant)["damping"]
     p7 = case7_parameters()
@@ -1660,7 +1643,7 @@ def case7_baselines(plant=None, *, simulate: bool = True,
         p7 | {n: getattr(tuned.tracking, n) for n in _NOTCH}, tuned.tracking.k_p)
     p, k_p = case7_constrained(plant) if constrained is None else constrained
     add("constrained", "k_p and N_1 under all of design_case8's constraints (CgLp and "
-        "shaping filter of Case 7)", _check_parameters(p), _positive(k_p, "k_p"))
+        "shaping filter of Case 7)", _check_parameters(p), positive_scalar(k_p, "k_p", unit="1"))
     return out
 
 
@@ -1691,8 +1674,6 @@ def result_rows(check: ConstraintCheck, simulation: SimulationCheck,
     -------
     list of resetlab.paper.results.ResultRow
     """
-    from .results import claim, result
-
     c, sim = check, simulation
     gain = {k: 100 * (c.omega_b_hz / baselines[k].omega_b_hz - 1)
             for k in ("table_v", "constrained")}

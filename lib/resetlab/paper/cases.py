@@ -22,6 +22,8 @@ from ..cglp import CgLp
 from ..loop import DualLoop
 from ..lti import evaluate, lowpass, notch, nrc, nrc_gain, pi_controller, shaping_filter
 from ..units import hz_to_rad
+from .results import result
+from .stage import load_stage
 
 __all__ = [
     "CgLpSpec",
@@ -390,8 +392,6 @@ def paper_case(k: int, plant=None, check_stability: bool = True) -> DualLoop:
     >>> loop.reset is not None and loop.shaping is not None
     True
     """
-    from .stage import load_stage
-
     case_spec(k)
     plant = load_stage() if plant is None else plant
     return DualLoop(plant, **case_loop_blocks(k, plant), check_stability=check_stability)
@@ -419,6 +419,4 @@ def tracking_rows(artefact: str, case: int, spec: TrackingSpec) -> list:
     list of resetlab.paper.results.ResultRow
         One row per field of Table V (``k_p``, ``omega_i`` [Hz], ... ``omega_lpf`` [Hz]).
     """
-    from .results import result
-
     return [result(artefact, case, q, getattr(spec, f), u) for f, q, u in _TABLE_V_FIELDS]

@@ -34,6 +34,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from .._files import write_text
 from .._validate import describe
 from ..sweep import executor
 from .autodesign import (
@@ -147,13 +148,6 @@ def _constrained_spec(parameters: dict, k_p: float) -> ControllerSpec:
         "|S_er,1| <= 6 dB and two resets per period over 20-300 Hz."))
 
 
-def _write(path: Path, text: str) -> None:
-    """Write by rename: an interrupted run leaves the previous file or none."""
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text, encoding="utf-8")
-    tmp.replace(path)
-
-
 def write_designs(out: Path | str, *, budget: str = "full", seed: int = SEED,
                   map: Callable = map, plant=None) -> tuple[AutoDesign, list[Path]]:
     """Run the automatic design and write its files (:data:`FILES`) into ``out``.
@@ -187,7 +181,7 @@ def write_designs(out: Path | str, *, budget: str = "full", seed: int = SEED,
     out.mkdir(parents=True, exist_ok=True)
     paths = []
     for name, text in texts.items():
-        _write(out / name, text)
+        write_text(out / name, text)
         paths.append(out / name)
     return design, paths
 

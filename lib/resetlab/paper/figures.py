@@ -46,6 +46,8 @@ from numpy.typing import ArrayLike
 from .. import plotting
 from ..lti import evaluate
 from ..units import hz_to_rad, mag_to_db, rad_to_hz
+from .scorecard import check_cards
+from .virtual_stage import TABLE_VII_HZ, growth_exponent
 
 __all__ = [
     "COLORS",
@@ -852,8 +854,6 @@ def table7_growth(f_hz: Sequence[float], paper: Mapping[int, ArrayLike],
     each model (``calibration``: name -> (case, f_hz) cells) ringed. The panel's title gives
     the growth exponents over 5-50 Hz (:func:`resetlab.paper.virtual_stage.growth_exponent`).
     """
-    from .virtual_stage import growth_exponent
-
     f = np.asarray(f_hz, dtype=float)
     cases = sorted(paper)
     ncol = 4
@@ -949,9 +949,7 @@ def scorecard_figure(cards: Mapping[str, object]):
     ValueError
         If ``cards`` is empty.
     """
-    from .scorecard import _check_cards
-
-    cards = _check_cards(cards)
+    cards = check_cards(cards)
     names = list(cards)
     styles = [_score_style(n, i) for i, n in enumerate(names)]
     rows = {n: {r.quantity: r.value for r in c.rows()} for n, c in cards.items()}
@@ -1018,8 +1016,6 @@ def design_search(best_omega_b_hz: Sequence[float], outcomes: Mapping[str, int],
 
 
 def _rms_panel(ax, cards: dict, styles: list) -> None:
-    from .scorecard import TABLE_VII_HZ
-
     ref = np.asarray(next(iter(cards.values())).rms_um)
     for (name, card), st in zip(cards.items(), styles, strict=True):
         ax.semilogx(TABLE_VII_HZ, np.asarray(card.rms_um) / ref, "-", label=name,

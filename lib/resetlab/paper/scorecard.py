@@ -71,12 +71,14 @@ import control as ct
 import numpy as np
 from numpy.typing import NDArray
 
+from .._files import atomic_open
 from .._validate import describe
 from ..loop import DualLoop, ResetLoop, UnstableLoopError
 from ..plant import ModalPlant
 from ..sim import DiscreteLoop, discretise
 from ..sweep import plant_grid
 from ..units import mag_to_db, rad_to_deg, rad_to_hz
+from ._formats import format_card_value
 from .autodesign import GM_MIN_DB, PM_MIN_DEG, S_PEAK_MAX_DB
 from .cases import SAMPLE_TIME, paper_case
 from .measures import (
@@ -90,6 +92,7 @@ from .measures import (
     resets_scan,
 )
 from .results import read_results, result
+from .spec import load_spec, paper_spec
 from .virtual_stage import DEFAULT_MODEL, TABLE_VII_HZ, VirtualStage, load_virtual_stage
 
 __all__ = [
@@ -103,13 +106,13 @@ __all__ = [
     "tracking_stage",
     "scorecard_table",
     "write_scorecards_csv",
+    "check_cards",
     "score_beside_cases",
     "DEFAULT_SPEC",
     "DEFAULT_SPEC_ARTEFACT",
     "resolve_spec",
     "constraint_rows",
     "default_spec_rows",
-    "main",
 ]
 
 # -- the robustness grid ----------------------------------------------------------------------
@@ -651,7 +654,26 @@ def _robustness(loop: ResetLoop, plants: list, scales: list, omega_resets: NDArr
 
 
 # -- side by side ---------------------------------------------------------------------------------
-def _check_cards(cards: object) -> dict[str, Scorecard]:
+def check_cards(cards: object) -> dict[str, Scorecard]:
+    """``cards`` checked: a non-empty mapping of names to scorecards.
+
+    Parameters
+    ----------
+    cards : mapping of str to Scorecard
+        The cards to set side by side.
+
+    Returns
+    -------
+    dict of str to Scorecard
+        A copy, in the same order.
+
+    Raises
+    ------
+    TypeError
+        If ``cards`` is not a mapping, a key not a str or a value not a Scorecard.
+    ValueError
+        If ``cards`` is empty.
+    """
     if not isinstance(cards, Mapping):
         raise TypeError(f"cards must be a mapping name -> Scorecard; got {describe(cards)}")
     if not cards:
@@ -664,13 +686,8 @@ def _check_cards(cards: object) -> dict[str, Scorecard]:
     return dict(cards)
 
 
-_FORMAT = {"Hz": "{:.1f}", "deg": "{:.1f}", "dB": "{:.2f}", "um": "{:.4f}", "1": "{:.3g}"}
-
-
 def _show(value: float, unit: str) -> str:
-    if not math.isfinite(value):
-        return "-" if math.isnan(value) else f"{value}"
-    return _FORMAT.get(unit, "{:.4g}").format(value)
+    return "-" if math.isnan(value) else format_card_value(value, unit)
 
 
 def _union_rows(cards: dict[str, Scorecard]) -> tuple[list[tuple[str, str]], dict]:
@@ -713,7 +730,7 @@ def scorecard_table(cards: Mapping[str, Scorecard]) -> str:
     omega_b                                  Hz        266.0
     pm                                       deg        59.7
     """
-    cards = _check_cards(cards)
+    cards = check_cards(cards)
     quantities, by_card = _union_rows(cards)
     width = max(10, *(len(n) for n in cards))
     lines = [f"{'quantity':40s} {'unit':4s} " + " ".join(f"{n:>{width}s}" for n in cards)]
@@ -758,19 +775,16 @@ def write_scorecards_csv(cards: Mapping[str, Scorecard], path: Path | str) -> Pa
     >>> p.read_text().splitlines()[1].split(",")[:2]
     ['case 1', 'omega_b']
     """
-    cards = _check_cards(cards)
+    cards = check_cards(cards)
     if not isinstance(path, str | Path):
         raise TypeError(f"path must be a str or a pathlib.Path; got {describe(path)}")
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    with tmp.open("w", newline="") as fh:
+    with atomic_open(path, newline="") as fh:
         w = csv.writer(fh)
         w.writerow(("controller", "quantity", "value", "unit", "note"))
         for name, card in cards.items():
             for r in card.rows():
                 w.writerow((name, r.quantity, repr(float(r.value)), r.unit, r.note))
-    tmp.replace(path)
     return path
 
 
@@ -932,7 +946,7 @@ def default_spec_rows(card: Scorecard, out_dir: Path | str) -> list:
     return rows + constraint_rows(card, DEFAULT_SPEC_ARTEFACT)
 
 
-# -- command line -------------------------------------------------------------------------------
+# -- the paper's cases beside --------------------------------------------------------------------
 def score_beside_cases(specs: Sequence[Path | str] = (), *, quick: bool = False,
                        map: Callable = builtins.map) -> dict[str, Scorecard]:  # noqa: A002
     """Cards of the paper's Cases 1-7 and of each controller file, in that order.
@@ -959,8 +973,6 @@ def score_beside_cases(specs: Sequence[Path | str] = (), *, quick: bool = False,
     resetlab.loop.UnstableLoopError
         If a controller's base-linear loop is unstable on the stage.
     """
-    from .spec import load_spec, paper_spec
-
     loops = {f"Case {k}": paper_spec(k).loop() for k in range(1, 8)}
     for path in specs:
         spec = load_spec(path)
@@ -969,56 +981,7 @@ def score_beside_cases(specs: Sequence[Path | str] = (), *, quick: bool = False,
     return {name: score(loop, quick=quick, map=map) for name, loop in loops.items()}
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """CLI: score controller files beside the paper's seven cases.
+if __name__ == "__main__":  # the command line lives in scorecard_cli, on this module's names
+    from resetlab.paper.scorecard_cli import main
 
-    Parameters
-    ----------
-    argv : sequence of str, optional
-        The arguments (default ``sys.argv[1:]``): ``SPEC.json ... [--out DIR] [--workers N |
-        --scheduler ADDRESS] [--quick]``.
-
-    Returns
-    -------
-    int
-        0, or 2 for a bad controller file, an unstable controller or a file error (the
-        message printed); argparse exits with 2 for bad arguments.
-    """
-    import argparse
-
-    from ..plotting import save_figure
-    from ..sweep import executor
-    from .figures import scorecard_figure
-    from .results import find_root
-    from .spec import SpecError, SpecTypeError
-
-    p = argparse.ArgumentParser(prog="python -m resetlab.paper.scorecard",
-                                description=main.__doc__.splitlines()[0])
-    p.add_argument("specs", nargs="*", metavar="SPEC.json", help="controller files to score")
-    p.add_argument("--out", default=None, help="output folder (default build/runs/scorecard)")
-    p.add_argument("--workers", type=int, default=1, help="local Dask workers (1: no Dask)")
-    p.add_argument("--scheduler", default=None, help="address of a running Dask scheduler")
-    p.add_argument("--quick", action="store_true", help="the notebooks' quick grids")
-    args = p.parse_args(argv)
-    if args.workers < 1:
-        p.error(f"--workers must be >= 1; got {args.workers}")
-    out = Path(args.out) if args.out else find_root() / "build" / "runs" / "scorecard"
-
-    try:
-        with executor(scheduler=args.scheduler,
-                      workers=None if args.scheduler else args.workers) as mapper:
-            cards = score_beside_cases(args.specs, quick=args.quick, map=mapper)
-    except (SpecError, SpecTypeError, UnstableLoopError, OSError) as exc:
-        print(f"scorecard: {exc}")
-        return 2
-    print(scorecard_table(cards))
-    print(write_scorecards_csv(cards, out / "results" / "scorecard_cards.csv"))
-    for path in save_figure(scorecard_figure(cards), out, "scorecard", "cards", close=True):
-        print(path)
-    return 0
-
-
-if __name__ == "__main__":  # run the package's module, so that every import sees one Scorecard
-    from resetlab.paper.scorecard import main as _main
-
-    raise SystemExit(_main())
+    raise SystemExit(main())

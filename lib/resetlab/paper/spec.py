@@ -157,6 +157,7 @@ from typing import Any
 import control as ct
 import numpy as np
 
+from .._files import write_text
 from .._validate import describe
 from ..cglp import CgLp, cglp_omega_r, design_cglp
 from ..hosidf import hosidf
@@ -1374,10 +1375,7 @@ def save_spec(spec: ControllerSpec, path: str | os.PathLike) -> Path:
     True
     """
     text = spec_to_json(spec)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(text, encoding="utf-8")
-    return path
+    return write_text(path, text)
 
 
 # -- the paper's cases ------------------------------------------------------------------------

@@ -25,6 +25,7 @@ from pathlib import Path
 
 from numpy.typing import NDArray
 
+from .._files import write_text
 from ..design import tune_loop
 from ..loop import DualLoop
 from ..lti import evaluate, notch
@@ -191,16 +192,11 @@ def save_tuned(tuned: dict[int, TuningResult], path: Path | str, grid_hz: tuple)
     pathlib.Path
         ``path``.
     """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(json.dumps({
+    return write_text(path, json.dumps({
         "written_by": "resetlab.paper.tuning.tune_case, PM >= 60 deg, GM >= 6 dB",
         "grid_hz": list(grid_hz),
         "tracking": {str(k): asdict(t.tracking) for k, t in sorted(tuned.items())}},
         indent=1) + "\n")
-    tmp.replace(path)
-    return path
 
 
 def load_tuned(path: Path | str, grid_hz: tuple) -> dict[int, TrackingSpec]:

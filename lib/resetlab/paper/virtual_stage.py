@@ -49,6 +49,7 @@ from numpy.typing import NDArray
 from scipy.optimize import least_squares
 
 from .. import experiment, signals
+from .._files import write_text
 from .._validate import describe, finite_scalar
 from ..hysteresis import PrandtlIshlinskii
 from ..plant import ModalPlant
@@ -542,8 +543,7 @@ def save_virtual_stages(stages: Sequence[VirtualStage], path: Path | str) -> Pat
     data = {"schema": "resetlab.virtual_stage/1",
             "note": "the tracking experiment's virtual stage (resetlab.paper.virtual_stage)",
             "models": {s.model: s.to_dict() for s in stages}}
-    out.write_text(json.dumps(data, indent=1, sort_keys=False) + "\n")
-    return out
+    return write_text(out, json.dumps(data, indent=1, sort_keys=False) + "\n")
 
 
 def virtual_stage_source_path(root: Path | str) -> Path:

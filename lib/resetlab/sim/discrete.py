@@ -101,11 +101,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import expm, matrix_balance
 
+from .._fingerprint import fingerprint
 from .._validate import as_frequencies, positive_scalar, siso_lti
-from ..loop import DualLoop, ResetLoop, _fingerprint
+from ..loop import DualLoop, ResetLoop
 from ..reset import ResetElement
 
-__all__ = ["ClosedLoopMatrices", "DiscretePlant", "DiscreteLoop", "discretise"]
+__all__ = ["ClosedLoopMatrices", "DiscretePlant", "DiscreteLoop", "discretise",
+           "discretise_reset_element", "shared_discretisation"]
 
 
 # -- discrete blocks ----------------------------------------------------------------------
@@ -648,7 +650,7 @@ def _block(name: str, block: object, dt: float, shared: bool, make):
     same numbers bit for bit."""
     key = None
     if shared and block is not None:
-        prints = _fingerprint(block)
+        prints = fingerprint(block)
         key = None if prints is None else (name, repr(float(dt)), prints)
     if key is None:
         return make()
@@ -665,12 +667,35 @@ def _block(name: str, block: object, dt: float, shared: bool, make):
     return value
 
 
-def _discretise_cached(loop: ResetLoop, dt: float) -> DiscreteLoop:
-    """:func:`discretise`, remembered for the last few loops by their class and the contents of
-    all their blocks (see its Notes); the run functions use it, and never hand the object out."""
+def shared_discretisation(loop: ResetLoop, dt: float) -> DiscreteLoop:
+    """:func:`discretise`, remembered for the last few loops by their contents (for the runs).
+
+    The loops are keyed by their class and the contents of all their blocks (see
+    :func:`discretise`, Notes), and their blocks' discrete forms shared between loops, so
+    that the run functions and a batch of runs over many loops discretise each loop (and
+    each plant) once. The object returned is shared: read it, never change or hand it out
+    (:func:`discretise` makes a loop's own).
+
+    Parameters
+    ----------
+    loop : ResetLoop
+        The loop (a DualLoop included).
+    dt : float
+        Sample time [s], > 0.
+
+    Returns
+    -------
+    DiscreteLoop
+        The same numbers as ``discretise(loop, dt)``, bit for bit.
+
+    Raises
+    ------
+    TypeError, ValueError
+        As :func:`discretise`.
+    """
     if not isinstance(loop, ResetLoop):
         return discretise(loop, dt)  # raises the TypeError
-    parts = [_fingerprint(getattr(loop, b)) for b in ("plant", "reset", "c_pre", "shaping",
+    parts = [fingerprint(getattr(loop, b)) for b in ("plant", "reset", "c_pre", "shaping",
                                                       "c_par", "c_pos", "damping")]
     if any(p is None for p in parts):
         return discretise(loop, dt)
@@ -691,3 +716,40 @@ def _discretise_cached(loop: ResetLoop, dt: float) -> DiscreteLoop:
 def _empty_plant(dt: float) -> DiscretePlant:
     e = np.zeros(0)
     return DiscretePlant(dt, np.zeros((0, 0)), e, e, e, 0, 0.0)
+
+
+def discretise_reset_element(reset: ResetElement, shaping: ct.LTI | None, dt: float
+                             ) -> DiscreteLoop:
+    """A reset element alone (and its shaping filter), sampled at ``dt``, as a loop.
+
+    The loop has no plant: its input is ``e_r`` itself (for
+    :func:`resetlab.simulate_reset_element`).
+
+    Parameters
+    ----------
+    reset : ResetElement
+        The element (its base-linear flow by Tustin, not balanced).
+    shaping : control.LTI or None
+        The shaping filter of the reset trigger (Tustin), or None.
+    dt : float
+        Sample time [s], > 0.
+
+    Returns
+    -------
+    DiscreteLoop
+        With an empty plant, no ``C_pos``, no damping.
+
+    Raises
+    ------
+    TypeError
+        If ``reset`` is not a ResetElement or ``shaping`` not a python-control LTI.
+    ValueError
+        If ``dt`` is not > 0 or ``shaping`` is not SISO continuous-time.
+    """
+    if not isinstance(reset, ResetElement):
+        raise TypeError(f"reset must be a ResetElement; got {type(reset).__name__}")
+    siso_lti(shaping, "shaping", allow_none=True)
+    dt = positive_scalar(dt, "dt", unit="s")
+    plant, flow, cs = _empty_plant(dt), _tustin(reset.base_linear, dt, False), _tustin(shaping, dt)
+    return DiscreteLoop(dt, plant, None, None, reset, flow, cs,
+                        _assemble(dt, plant, reset, flow, shaping=cs))

@@ -39,12 +39,12 @@ import control as ct
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validate import describe, finite_scalar, positive_scalar, siso_lti
+from .._validate import describe, finite_scalar, positive_scalar
 from ..hysteresis import PrandtlIshlinskii
 from ..loop import ResetLoop
 from ..reset import ResetElement
 from . import kernel
-from .discrete import DiscreteLoop, _assemble, _discretise_cached, _empty_plant, _tustin
+from .discrete import DiscreteLoop, discretise_reset_element, shared_discretisation
 
 __all__ = [
     "DIVERGENCE_BOUND",
@@ -53,6 +53,10 @@ __all__ = [
     "simulate",
     "simulate_many",
     "simulate_reset_element",
+    "as_discrete",
+    "common_dt",
+    "noise_source",
+    "simulate_runs",
 ]
 
 #: A run stops and raises once any state magnitude exceeds this bound (or is not finite).
@@ -153,8 +157,34 @@ def _reference(reference: ArrayLike, name: str, ndim: int) -> NDArray[np.float64
     return np.array(arr, dtype=float, order="C", copy=True)  # the result holds it
 
 
-def _as_discrete(loop: object, dt: float | None, name: str) -> DiscreteLoop:
-    """``loop`` as a DiscreteLoop (discretising a ResetLoop at ``dt``, checking a DiscreteLoop)."""
+def as_discrete(loop: object, dt: float | None, name: str) -> DiscreteLoop:
+    """``loop`` as a DiscreteLoop: a ResetLoop discretised at ``dt``, a DiscreteLoop checked.
+
+    The batch-run API (with :func:`common_dt`, :func:`noise_source` and
+    :func:`simulate_runs`) for callers that build their own runs, such as
+    :mod:`resetlab.experiment`. A ResetLoop's discretisation is shared
+    (:func:`resetlab.sim.discrete.shared_discretisation`): read it, never change it.
+
+    Parameters
+    ----------
+    loop : ResetLoop or DiscreteLoop
+        The loop.
+    dt : float or None
+        Sample time [s], > 0: required for a ResetLoop; for a DiscreteLoop None or its own.
+    name : str
+        The argument's name in error messages.
+
+    Returns
+    -------
+    DiscreteLoop
+
+    Raises
+    ------
+    TypeError
+        If ``loop`` is neither.
+    ValueError
+        If ``dt`` is missing for a ResetLoop, not > 0, or not the DiscreteLoop's.
+    """
     if isinstance(loop, DiscreteLoop):
         if dt is not None and not np.isclose(positive_scalar(dt, "dt", unit="s"), loop.dt,
                                              rtol=1e-12, atol=0.0):
@@ -168,18 +198,54 @@ def _as_discrete(loop: object, dt: float | None, name: str) -> DiscreteLoop:
         raise ValueError(f"dt is required to discretise {name} (a continuous "
                          f"{type(loop).__name__}): pass the sample time [s], or a DiscreteLoop "
                          "from resetlab.discretise")
-    return _discretise_cached(loop, positive_scalar(dt, "dt", unit="s"))
+    return shared_discretisation(loop, positive_scalar(dt, "dt", unit="s"))
 
 
-def _common_dt(loops: Sequence[DiscreteLoop]) -> float:
+def common_dt(loops: Sequence[DiscreteLoop]) -> float:
+    """The one sample time of ``loops`` [s].
+
+    Parameters
+    ----------
+    loops : sequence of DiscreteLoop
+        The loops of one call.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        If the loops have different sample times.
+    """
     dts = {lp.dt for lp in loops}
     if len(dts) != 1:
         raise ValueError(f"every loop of one call must have the same dt; got {sorted(dts)} s")
     return dts.pop()
 
 
-def _noise_source(noise_std: float, seed):
-    """None for no noise, else a ``default_rng(seed)`` and the checked ``noise_std``."""
+def noise_source(noise_std: float, seed: int | None) -> tuple | None:
+    """The measurement noise's generator: None for no noise, else ``(default_rng(seed), std)``.
+
+    Parameters
+    ----------
+    noise_std : float
+        Standard deviation [plant output units], finite and >= 0 (0: no noise).
+    seed : int or None
+        Seed of ``numpy.random.default_rng``, an integer >= 0 (checked only with noise).
+
+    Returns
+    -------
+    tuple or None
+        ``(generator, noise_std)``, or None when ``noise_std`` is 0.
+
+    Raises
+    ------
+    TypeError
+        If ``noise_std`` is not a real number or ``seed`` not an integer.
+    ValueError
+        If ``noise_std`` is negative or not finite, or ``seed`` negative.
+    """
     std = finite_scalar(noise_std, "noise_std")
     if std < 0:
         raise ValueError(f"noise_std must be >= 0 [plant output units]; got {std!r}")
@@ -193,7 +259,7 @@ def _noise_source(noise_std: float, seed):
 
 
 def _noise(noise_std: float, seed, shape: tuple) -> NDArray[np.float64]:
-    source = _noise_source(noise_std, seed)
+    source = noise_source(noise_std, seed)
     if source is None:
         return np.zeros((0, 0))
     rng, std = source
@@ -295,16 +361,42 @@ def _times(n: int, dt: float) -> NDArray[np.float64]:
     return t
 
 
-def _simulate_runs(loops: Sequence[DiscreteLoop], run_loop: Sequence[int],
-                   references: Sequence[NDArray], noise: NDArray | None = None,
-                   input_nonlinearity=None) -> tuple[SimulationResult, ...]:
+def simulate_runs(loops: Sequence[DiscreteLoop], run_loop: Sequence[int],
+                  references: Sequence[NDArray], noise: NDArray | None = None,
+                  input_nonlinearity: PrandtlIshlinskii | None = None
+                  ) -> tuple[SimulationResult, ...]:
     """Runs of any lengths in one kernel call: ``references[i]`` through ``loops[run_loop[i]]``.
 
-    For :mod:`resetlab.experiment` (its references are built there, finite); ``noise`` is
-    flat, the references' samples run after run (None: no noise); ``input_nonlinearity`` as
-    for :func:`simulate`.
+    The references are taken as built by the caller (finite, 1-D: nothing is checked
+    again), as :mod:`resetlab.experiment` builds them; the runs are spread over the cores.
+
+    Parameters
+    ----------
+    loops : sequence of DiscreteLoop
+        The loops, of one sample time.
+    run_loop : sequence of int
+        Per run, the index of its loop in ``loops``.
+    references : sequence of ndarray
+        Per run, its reference ``r[k]`` [plant output units].
+    noise : ndarray, optional
+        Measurement noise, flat: the references' samples run after run (None: no noise).
+    input_nonlinearity : PrandtlIshlinskii, optional
+        The actuator's hysteresis, as for :func:`simulate` (each run from its virgin state).
+
+    Returns
+    -------
+    tuple of SimulationResult
+        One per run, in order.
+
+    Raises
+    ------
+    ValueError
+        If the loops have different sample times or ``noise`` has another number of
+        samples than the references together.
+    SimulationDivergedError
+        If a run diverges.
     """
-    dt = _common_dt(loops)
+    dt = common_dt(loops)
     length = np.array([len(r) for r in references], dtype=np.int64)
     offset = np.concatenate([[0], np.cumsum(length)[:-1]]).astype(np.int64)
     R = np.ascontiguousarray(np.concatenate(references), dtype=float)
@@ -397,7 +489,7 @@ def simulate(loop: ResetLoop | DiscreteLoop, reference: ArrayLike, dt: float | N
     (0.608, 0.603)
     """
     r = _reference(reference, "reference", 1)[None, :]
-    dl = _as_discrete(loop, dt, "loop")
+    dl = as_discrete(loop, dt, "loop")
     return _run([dl], np.zeros(1, dtype=np.int64), r, dl.dt,
                 _noise_arg(noise, noise_std, seed, r.shape), _disturbance(disturbance, r.shape),
                 _nonlinearity(input_nonlinearity))[0]
@@ -474,11 +566,11 @@ def simulate_many(loops: ResetLoop | DiscreteLoop | Sequence[ResetLoop | Discret
     for k, lp in enumerate(loops):
         key = id(lp)
         if key not in unique:
-            unique[key] = (len(unique), _as_discrete(lp, dt, f"loops[{k}]"))
+            unique[key] = (len(unique), as_discrete(lp, dt, f"loops[{k}]"))
         index.append(unique[key][0])
     run_loop = np.asarray(index * R.shape[0] if len(loops) == 1 else index, dtype=np.int64)
     discrete = [d for _, d in sorted(unique.values(), key=lambda v: v[0])]
-    return _run(discrete, run_loop, R, _common_dt(discrete),
+    return _run(discrete, run_loop, R, common_dt(discrete),
                 _noise_arg(noise, noise_std, seed, R.shape), _disturbance(disturbance, R.shape),
                 _nonlinearity(input_nonlinearity))
 
@@ -531,12 +623,6 @@ def simulate_reset_element(reset: ResetElement, e_r: ArrayLike, dt: float, *,
     >>> bool(np.all(np.abs(res.u_r[res.reset_indices]) < 1e-4))
     True
     """
-    if not isinstance(reset, ResetElement):
-        raise TypeError(f"reset must be a ResetElement; got {type(reset).__name__}")
-    siso_lti(shaping, "shaping", allow_none=True)
-    dt = positive_scalar(dt, "dt", unit="s")
+    dl = discretise_reset_element(reset, shaping, dt)
     r = _reference(e_r, "e_r", 1)[None, :]
-    plant, flow, cs = _empty_plant(dt), _tustin(reset.base_linear, dt, False), _tustin(shaping, dt)
-    dl = DiscreteLoop(dt, plant, None, None, reset, flow, cs,
-                      _assemble(dt, plant, reset, flow, shaping=cs))
     return _run([dl], np.zeros(1, dtype=np.int64), r, dt, np.zeros((0, 0)), np.zeros((0, 0)))[0]
