@@ -341,11 +341,20 @@ def test_each_executed_notebook_page_works_offline(report, browser):
             "return document.querySelector('.resetlab-back a').getAttribute('href')")
         assert back.startswith("../index.html")
         # no MathJax is loaded: the markdown's formulas must arrive as HTML, not as TeX
+        # (the markdown cells', and the markdown a cell displays: display(Markdown(...)))
+        markdown = ('.jp-MarkdownCell, '
+                    '.jp-OutputArea-output[data-mime-type="text/markdown"]')
         text = browser.execute_script(
-            "return Array.from(document.querySelectorAll('.jp-MarkdownCell'))"
+            f"return Array.from(document.querySelectorAll('{markdown}'))"
             ".map(e => e.innerText).join('\\n')")
         assert text.strip(), name
         assert not re.search(r"\$[^$\n]*[\\_^][^$\n]*\$", text), (name, text)
+        # ... but as MathML, which Chromium lays out itself
+        shown = browser.execute_script(
+            "return Array.from(document.querySelectorAll("
+            "'.jp-MarkdownCell math, .jp-OutputArea-output math'))"
+            ".map(m => getComputedStyle(m).display)")
+        assert shown and set(shown) <= {"math", "block math"}, (name, set(shown))
 
 
 @pytest.mark.notebook
@@ -520,16 +529,28 @@ def test_a_known_deviation_claim_splits_into_statement_and_reason():
         ("gain fluctuations; a larger lead", "")
 
 
-def test_formulas_of_the_notebooks_become_html():
-    assert rp.tex_to_html(r"C_s = \mathcal{R}_{bl}/(N_{s1} C_L)") == \
-        "C<sub>s</sub> = ℛ<sub>bl</sub>/(N<sub>s1</sub> C<sub>L</sub>)"
-    assert rp.tex_to_html(r"180^\circ + \angle L_1") == "180° + ∠ L<sub>1</sub>"
-    assert rp.math_to_html("<p>$e^{-s\\tau}$ and <code>$x$</code></p>") == \
-        '<p><span class="math">e<sup>\u2212s\u03c4</sup></span> and <code>$x$</code></p>'
-    # a heading's id repeats its text, formula included: the attribute stays as it is (a
-    # span inside it would end the attribute and print the rest of the id as the heading)
-    assert rp.math_to_html('<h3 id="term-$C_L$-fit">The term $C_L$</h3>') == \
-        '<h3 id="term-$C_L$-fit">The term <span class="math">C<sub>L</sub></span></h3>'
+def test_formulas_of_the_notebooks_become_mathml():
+    assert rp.tex_to_html(r"C_s = \mathcal{R}_{bl}/(N_{s1} C_L)") == (
+        '<math display="inline"><mrow><msub><mi>C</mi><mi>s</mi></msub><mo>=</mo>'
+        "<msub><mi>ℛ</mi><mrow><mi>b</mi><mi>l</mi></mrow></msub><mo>/</mo>"
+        '<mo stretchy="false">(</mo><msub><mi>N</mi><mrow><mi>s</mi><mn>1</mn></mrow></msub>'
+        '<msub><mi>C</mi><mi>L</mi></msub><mo stretchy="false">)</mo></mrow></math>')
+    assert rp.tex_to_html(r"180^\circ + \angle L_1") == (
+        '<math display="inline"><mrow><msup><mn>180</mn><mo>∘</mo></msup><mo>+</mo><mo>∠</mo>'
+        "<msub><mi>L</mi><mn>1</mn></msub></mrow></math>")
+    assert rp.math_to_html("<p>$e^{-s\\tau}$ and <code>$x$</code></p>") == (
+        '<p><math display="inline"><mrow><msup><mi>e</mi><mrow><mo>\u2212</mo><mi>s</mi>'
+        "<mi>\u03c4</mi></mrow></msup></mrow></math> and <code>$x$</code></p>")
+    assert rp.math_to_html("<p>$$a &lt; b$$</p>") == (
+        '<p><math display="block"><mrow><mi>a</mi><mo>&lt;</mo><mi>b</mi></mrow></math></p>')
+    # a heading's id repeats its text, formula included: the attribute stays as it is (an
+    # element inside it would end the attribute and print the rest of the id as the heading)
+    assert rp.math_to_html('<h3 id="term-$C_L$-fit">The term $C_L$</h3>') == (
+        '<h3 id="term-$C_L$-fit">The term <math display="inline"><mrow><msub><mi>C</mi>'
+        "<mi>L</mi></msub></mrow></math></h3>")
+    # a command the converter does not know would reach the page as raw TeX: an error instead
+    with pytest.raises(ValueError, match=r"\\nosuchcommand"):
+        rp.math_to_html("<p>$x \\nosuchcommand$</p>")
 
 
 def test_near_identical_reasons_merge_into_one():
