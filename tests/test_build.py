@@ -3,6 +3,7 @@ a notebook reads is a prerequisite of its stamp."""
 
 from __future__ import annotations
 
+import ast
 import json
 import os
 import re
@@ -154,6 +155,29 @@ def test_a_failing_notebook_prints_the_failing_rows_in_one_message(tmp_path, pro
     assert (tmp_path / "out" / "notebooks" / "probe.failed.ipynb").exists()
 
 
+def _paths_into_expected(code: str) -> list[str]:
+    """String literals of ``code`` naming ``expected/``, prose aside (the text of a
+    ``Markdown(...)`` display, or the folder named as code in backticks, may name it; a path
+    may not)."""
+    tree = ast.parse("\n".join(line for line in code.splitlines()
+                               if not line.lstrip().startswith("%")))
+    prose = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call) and getattr(node.func, "id", None) == "Markdown":
+            prose |= {id(n) for n in ast.walk(node)}
+    return [n.value for n in ast.walk(tree) if isinstance(n, ast.Constant)
+            and isinstance(n.value, str) and re.search(r"(?<!`)expected/", n.value)
+            and id(n) not in prose]
+
+
+def test_the_path_check_sees_paths_and_leaves_prose():
+    assert _paths_into_expected('x = open("expected/plant.csv")') == ["expected/plant.csv"]
+    assert _paths_into_expected('p = Path("../expected/") / "a.csv"') == ["../expected/"]
+    assert _paths_into_expected('%matplotlib inline\ndisplay(Markdown(f"pinned in `expected/`"))'
+                                ) == []
+    assert _paths_into_expected('text = "known deviations of `expected/`"') == []
+
+
 def test_each_notebook_reads_only_its_declared_inputs():
     """The Makefile's stamp rule lists notebooks/<stem>.ipynb, expected/<stem>.csv and the
     library: a notebook may read no other file of expected/ (the transcribed tables it needs
@@ -163,7 +187,7 @@ def test_each_notebook_reads_only_its_declared_inputs():
         code = "\n".join(c.source for c in nb.cells if c.cell_type == "code")
         reads = set(re.findall(r"load_expected\(([^)]*)\)", code))
         assert reads <= {"STEM"}, (stem, reads)
-        assert "expected/" not in code and "open(" not in code, stem
+        assert not _paths_into_expected(code) and "open(" not in code, stem
     makefile = (ROOT / "Makefile").read_text()
     assert "$(ROOT)/notebooks/%.ipynb $(ROOT)/expected/%.csv $(LIB)" in makefile
     # the cross-notebook inputs: sensitivity reads open_loop's tuned controllers; scorecard
@@ -225,3 +249,4 @@ def test_editing_an_input_makes_its_notebook_out_of_date(tmp_path):
     assert stale("lib/resetlab/hosidf.py") == set(STEMS)
     assert stale("lib/resetlab/paper/data/plant_p621.json") == set(STEMS)
     assert stale("lib/resetlab/paper/report.py") == set()  # runs after the notebooks
+    assert stale("lib/resetlab/paper/report_math.py") == set()

@@ -253,7 +253,8 @@ def _figure_cells(nb):
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
 def test_notebook_figures_come_from_the_library_and_are_explained(path):
     """Figure cells call resetlab.paper.figures (the library's examples: resetlab.plotting) and
-    are followed by a markdown cell; no claim is built inline (claims live in
+    are followed by their explanation (a markdown cell, or a cell that displays markdown
+    formatted from the results); no claim is built inline (claims live in
     resetlab.paper.claims)."""
     nb = nbformat.read(path, as_version=4)
     cells = _figure_cells(nb)
@@ -262,7 +263,10 @@ def test_notebook_figures_come_from_the_library_and_are_explained(path):
     for i in cells:
         assert library in nb.cells[i].source
         assert "plt.subplots" not in nb.cells[i].source
-        assert i + 1 < len(nb.cells) and nb.cells[i + 1].cell_type == "markdown"
+        assert i + 1 < len(nb.cells)
+        after = nb.cells[i + 1]
+        assert after.cell_type == "markdown" or "display(Markdown(" in after.source, (
+            f"cell {i}: no explanation after the figure")
     code = "\n".join(c.source for c in nb.cells if c.cell_type == "code")
     assert "claim(" not in code.replace("claims.", ""), "a claim defined inline"
 

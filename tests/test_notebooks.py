@@ -2,6 +2,7 @@
 
 import csv
 import json
+import re
 from importlib import resources
 
 import nbformat
@@ -174,3 +175,87 @@ def test_tracking_on_the_linear_stage(tmp_path, quick_build):
     assert a[("calibration", 1, "hysteresis_width_ratio")] == 0.0
     assert b[("calibration", 1, "hysteresis_width_ratio")] > 0.01
     assert not ex.compare_stem("tracking", lin).ok  # the pins are the default stage's
+
+
+# -- a number in a notebook's prose is an output ---------------------------------------------------
+#: A quantity with its unit, and a run of them ("60.3-62.4 deg", "62.2/61.7 deg", "310.5 and
+#: 313.3 Hz").
+_QUANTITY = r"[-+]?\d+(?:\.\d+)?(?:\s*(?:%|Hz|kHz|deg|dB|um|nm|us))?"
+_QUANTITIES = _QUANTITY + r"(?:\s*(?:-|/|,|and|against|to)\s*" + _QUANTITY + r")*"
+#: What a number in a markdown cell may be. Anything else is a result of the notebook's
+#: computation and belongs in a code cell that formats it from the computed values (STYLE.md,
+#: "Reproduction suite"), or nowhere. The matches are blanked, in this order, before numbers
+#: are looked for.
+PROSE_ALLOWED = (
+    # the paper's bounds as it states them (before the formulas: "PM $\geq$ 60 deg")
+    r"(?:>=|<=|≥|≤|\$[^$]*\\[gl]eq\s*\$)\s*(?:60 deg|6 dB)|\b6 dB peak\s+constraint\b",
+    r"\$\\omega_[LH]\$\s*=\s*\d+ Hz",  # Table IV's corners, named
+    r"`[^`]*`",  # code: names, paths, parameters
+    # a formula without a decimal number: its constants and indices
+    r"\$\$(?:[^$\d]|\d(?!\.\d))*\$\$|\$(?:[^$\d]|\d(?!\.\d))*\$",
+    r'"[^"]*"',  # quoted words: the paper's
+    # the paper's (and a reference's) sections, equations, figures; this notebook's sections
+    r"\b(?:Secs?|Eqs?|Figs?|[Ss]ection|[Cc]hapter)\.?\s*\(?\d+[a-z]?\)?"
+    r"(?:\s*(?:-|,|and)\s*\(?\d+[a-z]?\)?)*",
+    r"\bCases?\s+\d+(?:\s*(?:-|,|/|and|or)\s*\d+)*",  # case numbers
+    r"\bP-621\.1CD\b",  # the stage
+    r"^\s*\d+\.\s|^#+\s+\d+\.",  # numbered lists and headings
+    r"\b(?:19|20)\d\d\b(?!\s*(?:Hz|%|deg|dB|us|um|nm))",  # years of references
+    # a value named as the paper's: "the paper's 6 dB bound", "the paper measured 325.1 Hz"
+    r"\bpaper(?:'s)?(?:\s+[^\s\d]+){0,5}?\s+" + _QUANTITIES,
+    r"\b80-160 Hz\b",  # the paper's band (Sec. IV-B)
+    # the paper's phase leads (Table II): "the 15 and 20 deg CgLp"
+    r"\b(?:\d+(?:,\s*|\s+and\s+))*\d+\s+deg(?=\s(?:CgLps?|designs?|one'?s?|of phase lead))",
+    r"\b0 dB\b|±3 dB",  # definitions: a 0 dB crossing, the paper's ±3 dB bandwidth
+)
+#: Paper inputs a notebook's prose quotes where no pattern above can tell them from a result:
+#: per notebook, the exact phrase and why it is an input.
+PROSE_INPUTS = {
+    "plant": {"710 Hz": "Sec. II: the stage's first resonance",
+              "1150 Hz": "Sec. II: its second mode",
+              "2000 Hz": "Sec. II: its higher modes, at and above"},
+    "multiple_reset": {"response at 80 Hz": "Fig. 6: the paper's excitation frequency"},
+    "tracking": {"at 1-300 Hz": "Table VII: the paper's triangle frequencies",
+                 "at 50 and 100 Hz": "Fig. 12: the paper's two frequencies",
+                 "(a) 50 Hz and (b) 100 Hz": "Fig. 12: its two panels"},
+    "design": {"at least 10 % above Case 7": "the notebook's own target, expected/design.csv"},
+}
+
+
+def prose_numbers(source: str, inputs=()) -> list[str]:
+    """The numbers of a markdown text that no allowed form explains, with some context."""
+    text = source
+    for phrase in inputs:
+        text = text.replace(phrase, " " * len(phrase))
+    for pattern in PROSE_ALLOWED:
+        text = re.sub(pattern, lambda m: " " * len(m.group()), text, flags=re.M)
+    return [source[max(0, m.start() - 30):m.end() + 10].replace("\n", " ")
+            for m in re.finditer(r"\d+(?:\.\d+)?", text)]
+
+
+def test_prose_numbers_rules():
+    """The allowed forms on sentences the notebooks had before their numbers were bound."""
+    assert prose_numbers("Its open loop crosses 0 dB at 409 Hz: 31 % above the fastest paper "
+                         "case (Case 6, 312 Hz)") != []
+    assert len(prose_numbers("Cases 5 and 7 fall to 4.4 dB of GM; $f^{1.2-1.3}$")) == 3
+    assert prose_numbers("the paper's 6 dB bound; Table VII at Case 1, Cases 1-4 and 6, Eq. (13)-"
+                         "(21), Sec. IV-B, Figs. 9-11, the 80-160 Hz band, PM $\\geq$ 60 deg, "
+                         "\"improves by about 34 Hz\", `plant_p621.json`, $S_{er,3}$, "
+                         "$T_{yr,3} = L_3 S_{bl}(3j\\omega)$, where the paper reports 325.1 Hz "
+                         "against 310.5 and 313.3 Hz, the 15 and 20 deg CgLp, (2025)") == []
+    assert prose_numbers("first resonance 710 Hz", {"710 Hz": "Sec. II"}) == []
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=STEMS)
+def test_prose_numbers_are_outputs(path):
+    """No markdown cell carries a number that is a result: results are formatted in code cells
+    from the computed values, so that the prose cannot go stale (STYLE.md)."""
+    nb = nbformat.reads(path.read_text(), as_version=4)
+    markdown = [c.source for c in nb.cells if c.cell_type == "markdown"]
+    inputs = PROSE_INPUTS.get(path.stem, {})
+    unused = [p for p in inputs if not any(p in s for s in markdown)]
+    assert not unused, f"{path.stem}: PROSE_INPUTS lists phrases no longer in its prose: {unused}"
+    found = [f"cell {i}: ...{ctx}..." for i, c in enumerate(nb.cells) if c.cell_type == "markdown"
+             for ctx in prose_numbers(c.source, inputs)]
+    assert not found, (f"{path.stem}: numbers in markdown that are not an allowed form (a result "
+                       "belongs in a code cell that formats it):\n" + "\n".join(found))

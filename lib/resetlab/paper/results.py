@@ -45,6 +45,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .._files import atomic_open
 from ..units import mag_to_db, rad_to_deg, rad_to_hz
 
 __all__ = [
@@ -67,9 +68,12 @@ __all__ = [
     "output_dir",
     "result",
     "claim",
+    "verdict_lines",
+    "print_verdicts",
     "margin_rows",
     "compare",
     "compare_stem",
+    "count_within",
     "paper_stems",
     "main",
 ]
@@ -263,6 +267,21 @@ class ExpectedRow:
     def tolerance(self) -> float:
         """Allowed absolute difference ``atol + rtol |value|``."""
         return self.atol + self.rtol * abs(self.value)
+
+    def admits(self, value: float) -> bool:
+        """True if ``value`` is within :attr:`tolerance` of the paper's value (whatever the kind).
+
+        Parameters
+        ----------
+        value : float
+            A reproduced value, in :attr:`unit`.
+
+        Returns
+        -------
+        bool
+            ``|value - self.value| <= self.tolerance``.
+        """
+        return bool(abs(value - self.value) <= self.tolerance)
 
     @property
     def pinned_tolerance(self) -> float | None:
@@ -477,6 +496,70 @@ def claim(claim_id: str, holds: bool, detail: str, case: int = 0) -> ResultRow:
     return result("claim", case, claim_id, 1.0 if bool(holds) else 0.0, "verdict", detail)
 
 
+def verdict_lines(rows: Iterable[ResultRow], *, case: bool = False, tag: str = "",
+                  notes: bool = True) -> list[str]:
+    """One line per claim row (unit ``verdict``) of ``rows``: its id, whether it holds, its note.
+
+    The line is ``<quantity>: holds (<note>)`` or ``<quantity>: does NOT hold (<note>)``; rows
+    of another unit are left out.
+
+    Parameters
+    ----------
+    rows : iterable of ResultRow
+        Result rows, claims among them (:func:`claim`).
+    case : bool
+        Start each line with ``case <case> `` (claims checked per case).
+    tag : str
+        Words put in parentheses after the id (``pm_at_least_60deg (linear stage): ...``),
+        e.g. the data a claim was checked on; none if empty.
+    notes : bool
+        End each line with the row's note in parentheses.
+
+    Returns
+    -------
+    list of str
+        The lines, in the order of ``rows``.
+
+    Examples
+    --------
+    >>> rows = [claim("peak_below_6db", True, "peak 5.9 dB"),
+    ...         result("Table VI", 1, "pm", 59.7, "deg"),
+    ...         claim("pm_at_least_60deg", False, "PM 59.7 deg", case=1)]
+    >>> print_verdicts(rows)
+    peak_below_6db: holds (peak 5.9 dB)
+    pm_at_least_60deg: does NOT hold (PM 59.7 deg)
+    >>> verdict_lines(rows[2:], case=True, tag="linear stage", notes=False)
+    ['case 1 pm_at_least_60deg (linear stage): does NOT hold']
+    """
+    lines = []
+    for r in rows:
+        if r.unit != "verdict":
+            continue
+        head = (f"case {r.case} " if case else "") + r.quantity + (f" ({tag})" if tag else "")
+        lines.append(f"{head}: {'holds' if r.value else 'does NOT hold'}"
+                     + (f" ({r.note})" if notes else ""))
+    return lines
+
+
+def print_verdicts(rows: Iterable[ResultRow], *, case: bool = False, tag: str = "",
+                   notes: bool = True) -> None:
+    """Print :func:`verdict_lines` of ``rows``, one a line (the notebooks' verdicts).
+
+    Parameters
+    ----------
+    rows : iterable of ResultRow
+        Result rows, claims among them; rows of another unit than ``verdict`` print nothing.
+    case : bool
+        Start each line with ``case <case> ``.
+    tag : str
+        Words put in parentheses after the claim's id; none if empty.
+    notes : bool
+        End each line with the row's note in parentheses.
+    """
+    for line in verdict_lines(rows, case=case, tag=tag, notes=notes):
+        print(line)
+
+
 def _parse_float(text: str, what: str) -> float:
     try:
         out = float(text)
@@ -590,14 +673,11 @@ def write_results(stem: str, rows: Iterable[ResultRow], out_dir: Path | str | No
         dup = next(k for k in keys if keys.count(k) > 1)
         raise ValueError(f"duplicate result key {dup}")
     path = Path(out_dir or build_dir()) / "results" / f"{stem}.csv"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    with tmp.open("w", newline="") as fh:
+    with atomic_open(path, newline="") as fh:
         w = csv.writer(fh)
         w.writerow(RESULT_HEADER)
         for r in rows:
             w.writerow([r.artefact, r.case, r.quantity, repr(r.value), r.unit, r.note])
-    tmp.replace(path)
     return path
 
 
@@ -1030,7 +1110,7 @@ class Comparison:
 
 
 def _verdict(e: ExpectedRow, value: float) -> str:
-    within = abs(value - e.value) <= e.tolerance
+    within = e.admits(value)
     if not e.known_deviation:
         return PASS if within else FAIL
     if within:
@@ -1108,6 +1188,50 @@ def compare_stem(stem: str, out_dir: Path | str | None = None,
     if not path.is_file():
         raise FileNotFoundError(f"no results for {stem!r} at {path}: run its notebook first")
     return compare(load_expected(stem, expected), read_results(path))
+
+
+def count_within(expected: Iterable[ExpectedRow],
+                 values: Mapping[tuple[str, int, str], float]) -> tuple[int, int]:
+    """How many of ``values`` lie within the paper's tolerance of their expected rows.
+
+    Each value is joined with the expected row of its key ``(artefact, case, quantity)`` and
+    counted when :meth:`ExpectedRow.admits` it: within ``atol + rtol |value|`` of the paper's
+    value, whatever the row's kind (a known deviation is counted against the paper's value,
+    not its pinned one). Expected rows without a value are not counted; leave out of
+    ``values`` what is not to be counted (e.g. the cells a model was calibrated on).
+
+    Parameters
+    ----------
+    expected : iterable of ExpectedRow
+        The paper's rows (:func:`load_expected`), a superset of the keys of ``values``.
+    values : mapping of (str, int, str) to float
+        Reproduced values by key, in each row's unit.
+
+    Returns
+    -------
+    tuple of int
+        ``(n_within, n)``: the values within tolerance, and the values counted
+        (``len(values)``).
+
+    Raises
+    ------
+    KeyError
+        If a key of ``values`` has no expected row (the message names it).
+
+    Examples
+    --------
+    >>> rows = [ExpectedRow("Table VI", k, "omega_b", 300.0, "Hz", 0.0, 0.03, "Table VI")
+    ...         for k in (1, 2, 3)]
+    >>> count_within(rows, {("Table VI", 1, "omega_b"): 305.0,
+    ...                     ("Table VI", 2, "omega_b"): 315.0})
+    (1, 2)
+    """
+    by_key = {e.key: e for e in expected}
+    missing = [k for k in values if k not in by_key]
+    if missing:
+        raise KeyError(f"no expected row for {missing[0]}"
+                       + (f" (and {len(missing) - 1} more)" if len(missing) > 1 else ""))
+    return sum(by_key[k].admits(v) for k, v in values.items()), len(values)
 
 
 def paper_stems() -> list[str]:
