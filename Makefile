@@ -31,10 +31,10 @@ FIRST := design plant toolbox_example scorecard open_loop tracking virtual_exper
   multiple_reset sensitivity shaping_filter closed_loop
 EXECUTED := $(foreach s,$(filter $(STEMS),$(FIRST)) $(filter-out $(FIRST),$(STEMS)),\
   $(BUILD)/notebooks/$(s).ipynb)
-# What a notebook reads of the library: every module but the report and the comparison CLI,
-# which run after the notebooks and read their outputs.
-LIB := $(filter-out %/paper/report.py %/paper/compare.py,$(wildcard $(ROOT)/lib/resetlab/*.py \
-  $(ROOT)/lib/resetlab/*/*.py $(ROOT)/lib/resetlab/*/data/*))
+# What a notebook reads of the library: every module but the report's (report*.py) and the
+# comparison CLI, which run after the notebooks and read their outputs.
+LIB := $(filter-out $(wildcard $(ROOT)/lib/resetlab/paper/report*.py) %/paper/compare.py,\
+  $(wildcard $(ROOT)/lib/resetlab/*.py $(ROOT)/lib/resetlab/*/*.py $(ROOT)/lib/resetlab/*/data/*))
 
 # The committed designs (make design writes them; the design notebook reads them).
 DESIGNS := $(ROOT)/designs

@@ -21,6 +21,7 @@ import importlib
 import inspect
 import textwrap
 import types
+from pathlib import Path
 
 import pytest
 
@@ -28,6 +29,10 @@ CORE_MODULES = (
     "resetlab",
     "resetlab.units",
     "resetlab._validate",
+    "resetlab._lazy",
+    "resetlab._fingerprint",
+    "resetlab._crossings",
+    "resetlab._files",
     "resetlab.lti",
     "resetlab.reset",
     "resetlab.cglp",
@@ -62,9 +67,17 @@ SUITE_MODULES = (
     "resetlab.paper.figures",
     "resetlab.paper.measures",
     "resetlab.paper.report",
+    "resetlab.paper.report_environment",
+    "resetlab.paper.report_math",
+    "resetlab.paper.report_notebooks",
+    "resetlab.paper.report_scorecard",
+    "resetlab.paper.report_structure",
+    "resetlab.paper.report_view",
     "resetlab.paper.results",
+    "resetlab.paper._formats",
     "resetlab.paper.runner",
     "resetlab.paper.scorecard",
+    "resetlab.paper.scorecard_cli",
     "resetlab.paper.spec",
     "resetlab.paper.stage",
     "resetlab.paper.tuning",
@@ -275,6 +288,15 @@ def _dataclass_fields(obj: object) -> set[str]:
 
 
 # -- tests ------------------------------------------------------------------------------------
+def test_every_module_of_the_library_is_checked():
+    lib = Path(importlib.import_module("resetlab").__file__).resolve().parent
+    found = set()
+    for path in lib.rglob("*.py"):
+        parts = ("resetlab", *path.relative_to(lib).with_suffix("").parts)
+        found.add(".".join(parts[:-1] if parts[-1] == "__init__" else parts))
+    assert found - set(MODULES) == set(), "modules the docstring test does not walk"
+
+
 def test_the_walk_finds_the_core_and_the_suite():
     assert len(PUBLIC) > 100
     assert "resetlab.loop.ResetLoop.pseudo_sensitivity" in PUBLIC
@@ -312,7 +334,7 @@ def test_docstring_layout(qual):
         extra = sorted(_documented_names(sections["Parameters"]) - known)
         assert not extra, f"{qual}: documented parameters not in the signature: {extra}"
     if kind != "class" and not _returns_none(obj):
-        assert "Returns" in sections, f"{qual}: no Returns section"
+        assert "Returns" in sections or "Yields" in sections, f"{qual}: no Returns section"
 
 
 @pytest.mark.parametrize("qual", NEED_EXAMPLES)
