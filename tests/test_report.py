@@ -579,3 +579,38 @@ def test_the_scorecard_section_follows_the_scorecards_targets():
 
     assert set(rp._BEYOND_CAPTIONS) == {scorecard.DEFAULT_SPEC_ARTEFACT}
     assert {e.artefact for e in load_expected("scorecard")} == set(rp._BEYOND_CAPTIONS)
+
+
+def test_a_swap_that_fails_midway_puts_the_old_report_back(tmp_path, monkeypatch):
+    """The report is moved into place folder by folder; when the second rename fails, the
+    first folder moved is put back: the old report stays whole (no half of the new one)."""
+    out, partial, previous = (tmp_path / n for n in ("out", "partial", "previous"))
+
+    def report(folder, tag):
+        for name in ("figures", "notebooks"):
+            (folder / name).mkdir(parents=True)
+            (folder / name / "f.txt").write_text(tag)
+        (folder / "index.html").write_text(tag)
+
+    report(out, "old")
+    report(partial, "new")
+    previous.mkdir()
+    rename = Path.rename
+
+    def failing(self, target):
+        if self == partial / "notebooks":
+            raise OSError("disk full")
+        return rename(self, target)
+
+    monkeypatch.setattr(Path, "rename", failing)
+    with pytest.raises(OSError, match="disk full"):
+        rp._swap_in(partial, out, previous)
+    monkeypatch.undo()
+    assert {n: (out / n / "f.txt").read_text() for n in ("figures", "notebooks")} == {
+        "figures": "old", "notebooks": "old"}
+    assert (out / "index.html").read_text() == "old"
+    shutil.rmtree(partial)
+    report(partial, "new")
+    rp._swap_in(partial, out, previous)  # and without a failure, the new one whole
+    assert [(out / n / "f.txt").read_text() for n in ("figures", "notebooks")] == ["new"] * 2
+    assert (out / "index.html").read_text() == "new"

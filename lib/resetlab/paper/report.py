@@ -405,17 +405,30 @@ def build_report(build: Path | str | None = None, out: Path | str | None = None,
                              f"../index.html#{BEYOND_ANCHOR}",
                              f"{stem}: executed notebook (beyond the paper)")
         (partial / "index.html").write_text(html, encoding="utf-8")
-        # swap in the new folders, then the page (each a rename; other files, such as the
-        # tests' screenshot.png, stay)
+        _swap_in(partial, out, previous)
+    finally:
+        shutil.rmtree(partial, ignore_errors=True)
+        shutil.rmtree(previous, ignore_errors=True)
+    return out / "index.html"
+
+
+def _swap_in(partial: Path, out: Path, previous: Path) -> None:
+    """Move the new ``figures/``, ``notebooks/`` and ``index.html`` from ``partial`` into
+    ``out`` (each a rename; other files of ``out``, such as the tests' screenshot.png, stay),
+    the old folders into ``previous``; if a rename fails, the old report is put back whole."""
+    try:
         for name in ("figures", "notebooks"):
             if (out / name).exists():
                 (out / name).rename(previous / name)
             (partial / name).rename(out / name)
         (partial / "index.html").replace(out / "index.html")
-    finally:
-        shutil.rmtree(partial, ignore_errors=True)
-        shutil.rmtree(previous, ignore_errors=True)
-    return out / "index.html"
+    except BaseException:
+        for name in ("figures", "notebooks"):
+            if (previous / name).exists():
+                if (out / name).exists():
+                    shutil.rmtree(out / name)  # the new one, which the old page does not show
+                (previous / name).rename(out / name)
+        raise
 
 
 def main(argv: Sequence[str] | None = None) -> int:
