@@ -75,6 +75,7 @@ SUITE_MODULES = (
     "resetlab.paper.report_view",
     "resetlab.paper.results",
     "resetlab.paper._formats",
+    "resetlab.paper.prose",
     "resetlab.paper.runner",
     "resetlab.paper.scorecard",
     "resetlab.paper.scorecard_cli",
