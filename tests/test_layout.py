@@ -235,6 +235,23 @@ def test_importing_the_core_does_not_load_the_paper_suite():
     assert "resetlab.plotting" in core and "resetlab.sim.kernel" in core
 
 
+def test_the_core_package_does_not_reach_the_paper_suite():
+    """In a fresh interpreter: ``resetlab``'s lazy attributes do not include the suite (no
+    ``resetlab.paper`` before it is imported), and ``import resetlab.paper`` binds it as the
+    import system binds any subpackage; a lazy export and a submodule load on first use."""
+    code = textwrap.dedent("""
+        import sys
+        import resetlab
+        print(hasattr(resetlab, "paper"), "paper" in dir(resetlab), "paper" in resetlab.__all__)
+        print(callable(resetlab.hosidf), type(resetlab.margins).__name__)
+        import resetlab.paper
+        print(resetlab.paper is sys.modules["resetlab.paper"], callable(resetlab.hosidf))
+    """)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, env={**os.environ, "MPLBACKEND": "Agg"})
+    assert out.stdout.split("\n")[:3] == ["False False False", "True module", "True True"]
+
+
 # -- the wheel, installed alone ------------------------------------------------------------------
 _WHEEL_SCRIPT = """
 import json, os, sys
@@ -243,6 +260,7 @@ import resetlab
 from resetlab.units import hz_to_rad
 
 out = {"file": resetlab.__file__, "paper_loaded_by_core": "resetlab.paper" in sys.modules}
+import resetlab.paper  # noqa: E402 (after the check above)
 cg = resetlab.design_cglp(np.deg2rad(15), hz_to_rad(316.2), hz_to_rad(205.548), gamma=0.0)
 out["phase_deg"] = float(np.rad2deg(np.angle(cg.hosidf(np.array([hz_to_rad(316.2)]))[0])))
 loop = resetlab.paper.paper_case(7)

@@ -31,6 +31,8 @@ from urllib.parse import unquote, urlsplit
 import pytest
 
 from resetlab.paper import report as rp
+from resetlab.paper.report_structure import BEYOND_CAPTIONS, section_of
+from resetlab.paper.report_view import merge_texts, split_claim
 from resetlab.paper.results import Summary, compare_stem, find_root, load_expected
 
 ROOT = find_root()
@@ -522,10 +524,10 @@ def test_the_templates_are_package_data():
 
 
 def test_a_known_deviation_claim_splits_into_statement_and_reason():
-    assert rp._statement("known deviation: Sec. IV-B (simulation, Fig. 5): all cases satisfy "
+    assert split_claim("known deviation: Sec. IV-B (simulation, Fig. 5): all cases satisfy "
                          "the 6 dB constraint (peak; bound); the tuning ends on the bounds") == \
         ("all cases satisfy the 6 dB constraint (peak; bound)", "the tuning ends on the bounds")
-    assert rp._statement("Sec. IV-A: gain fluctuations; a larger lead") == \
+    assert split_claim("Sec. IV-A: gain fluctuations; a larger lead") == \
         ("gain fluctuations; a larger lead", "")
 
 
@@ -554,9 +556,9 @@ def test_formulas_of_the_notebooks_become_mathml():
 
 
 def test_near_identical_reasons_merge_into_one():
-    assert rp._merge_texts(["kept PM 60.3 deg, GM 6.3 dB", "kept PM 61.6 deg, GM 6.3 dB"]) == \
+    assert merge_texts(["kept PM 60.3 deg, GM 6.3 dB", "kept PM 61.6 deg, GM 6.3 dB"]) == \
         "kept PM 60.3/61.6 deg, GM 6.3 dB"
-    assert rp._merge_texts(["same", "same"]) == "same"
+    assert merge_texts(["same", "same"]) == "same"
 
 
 @pytest.mark.parametrize("source, section", [
@@ -569,7 +571,7 @@ def test_near_identical_reasons_merge_into_one():
     ("Conclusion: about 55 Hz", "other"),
 ])
 def test_claims_go_to_the_section_their_source_names(source, section):
-    assert rp._section_of(source) == section
+    assert section_of(source) == section
 
 
 def test_the_scorecard_section_follows_the_scorecards_targets():
@@ -577,8 +579,8 @@ def test_the_scorecard_section_follows_the_scorecards_targets():
     (resetlab.paper.scorecard), so that no target falls out of it unnoticed."""
     from resetlab.paper import scorecard
 
-    assert set(rp._BEYOND_CAPTIONS) == {scorecard.DEFAULT_SPEC_ARTEFACT}
-    assert {e.artefact for e in load_expected("scorecard")} == set(rp._BEYOND_CAPTIONS)
+    assert set(BEYOND_CAPTIONS) == {scorecard.DEFAULT_SPEC_ARTEFACT}
+    assert {e.artefact for e in load_expected("scorecard")} == set(BEYOND_CAPTIONS)
 
 
 def test_a_swap_that_fails_midway_puts_the_old_report_back(tmp_path, monkeypatch):

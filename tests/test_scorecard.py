@@ -510,13 +510,23 @@ def test_resolve_spec(tmp_path, monkeypatch):
         scorecard.resolve_spec(None, out)
 
 
-def test_constraint_rows_are_the_default_spec_rows_without_the_design(tmp_path, cards_quick):
+def test_constraint_rows_check_any_card_under_its_own_name(cards_quick):
+    """Any controller's card gets the design's five constraints as verdicts, under its own
+    artefact and case: Case 7 meets them, Case 1 misses only PM >= 60 deg (59.7 deg on the
+    model, a known deviation of Table VI); a card below the PM bound and with multiple resets
+    fails exactly those two."""
+    from dataclasses import replace
+
+    case1 = scorecard.constraint_rows(cards_quick[1][0], "Case 1", 1)
+    assert [r.quantity for r in case1 if r.value == 0.0] == ["pm_at_least_60deg"]
     card = cards_quick[7][0]
     rows = scorecard.constraint_rows(card, "mine", 3)
-    default = scorecard.default_spec_rows(card, _design_results(tmp_path, card))
-    assert [(r.quantity, r.value, r.note) for r in rows] == [
-        (r.quantity, r.value, r.note) for r in default if r.unit == "verdict"]
-    assert {(r.artefact, r.case) for r in rows} == {("mine", 3)}
+    assert {(r.artefact, r.case, r.unit) for r in rows} == {("mine", 3, "verdict")}
+    assert [r.value for r in rows] == [1.0] * 5
+    bad = scorecard.constraint_rows(replace(card, pm_deg=55.0, simulated_resets_max=4.0), "x")
+    assert {r.quantity for r in bad if r.value == 0.0} == {
+        "pm_at_least_60deg", "simulated_resets_at_most_2_per_period"}
+    assert "PM 55.00 deg, bound 60 deg" in next(r.note for r in bad if r.quantity.startswith("pm"))
     with pytest.raises(TypeError, match="card must be a Scorecard"):
         scorecard.constraint_rows(None, "mine")
 

@@ -103,5 +103,6 @@ _EXPORTS = {
     "stability": ("ResetStability", "reset_stability", "theta_n"),
     "sweep": ("SweepError", "item_seeds", "monte_carlo_plants", "plant_grid"),
 }
-# resetlab.paper, the suite, is reachable but not in __all__: the core never imports it
-__getattr__, __dir__, __all__ = attach(__name__, _SUBMODULES, _EXPORTS, unlisted=("paper",))
+# resetlab.paper, the suite, is not among them: the core never imports it (``import
+# resetlab.paper`` does, and binds it here as any subpackage)
+__getattr__, __dir__, __all__ = attach(__name__, _SUBMODULES, _EXPORTS)

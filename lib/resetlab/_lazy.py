@@ -22,8 +22,7 @@ from collections.abc import Callable, Mapping, Sequence
 __all__ = ["attach"]
 
 
-def attach(package: str, submodules: Sequence[str], exports: Mapping[str, Sequence[str]],
-           unlisted: Sequence[str] = ()
+def attach(package: str, submodules: Sequence[str], exports: Mapping[str, Sequence[str]]
            ) -> tuple[Callable[[str], object], Callable[[], list[str]], list[str]]:
     """Make the package ``package`` load its ``submodules`` and ``exports`` on first access.
 
@@ -35,9 +34,6 @@ def attach(package: str, submodules: Sequence[str], exports: Mapping[str, Sequen
         Submodules reachable as attributes (``resetlab.margins``), listed in ``__all__``.
     exports : mapping
         ``submodule -> names`` it re-exports (``"margins": ("loop_margins", ...)``).
-    unlisted : sequence of str
-        Submodules reachable as attributes but left out of ``__all__`` (``resetlab.paper``,
-        which ``from resetlab import *`` must not load).
 
     Returns
     -------
@@ -47,7 +43,7 @@ def attach(package: str, submodules: Sequence[str], exports: Mapping[str, Sequen
     """
     module = sys.modules[package]
     source = {name: sub for sub, names in exports.items() for name in names}
-    reachable = (*submodules, *unlisted)
+    reachable = tuple(submodules)
 
     def __getattr__(name: str) -> object:
         if name in source:

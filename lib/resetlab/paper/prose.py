@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
-__all__ = ["cases_text"]
+__all__ = ["cases_text", "value_range"]
 
 
 def cases_text(cases: Iterable[int]) -> str:
@@ -41,3 +41,39 @@ def cases_text(cases: Iterable[int]) -> str:
         return "no case"
     text = ", ".join(parts[:-1]) + (" and " if len(parts) > 1 else "") + parts[-1]
     return ("Case " if len(ks) == 1 else "Cases ") + text
+
+
+def value_range(values: Iterable[float], fmt: str = ".0f", unit: str = "") -> str:
+    """The range of ``values`` as text; one value if its ends agree to the digits shown.
+
+    Parameters
+    ----------
+    values : iterable of float
+        The values (at least one).
+    fmt : str
+        Their format (``format`` spec, e.g. ``".1f"``).
+    unit : str
+        Their unit, appended after a space (none when empty).
+
+    Returns
+    -------
+    str
+        ``"12-47 dB"``, ``"0.62"``.
+
+    Raises
+    ------
+    ValueError
+        If ``values`` is empty.
+
+    Examples
+    --------
+    >>> from resetlab.paper.prose import value_range
+    >>> value_range([47.2, 12.1, 30.0], unit="dB"), value_range([0.621, 0.6249], ".2f")
+    ('12-47 dB', '0.62')
+    """
+    vals = list(values)
+    if not vals:
+        raise ValueError("values must hold at least one value; got none")
+    a, b = f"{min(vals):{fmt}}", f"{max(vals):{fmt}}"
+    text = a if a == b else f"{a}-{b}"
+    return f"{text} {unit}" if unit else text

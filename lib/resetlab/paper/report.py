@@ -65,7 +65,6 @@ from .report_scorecard import beyond_view, read_cards
 from .report_structure import (
     ARTEFACTS,
     BEYOND_ANCHOR,
-    BEYOND_CAPTIONS,
     BEYOND_STEMS,
     NOTEBOOK_ORDER,
     SCORECARD,
@@ -81,7 +80,6 @@ from .report_view import (
     counts,
     figure_view,
     grid_view,
-    merge_texts,
     printed_values,
     split_claim,
     stem_of_figure,
@@ -101,11 +99,6 @@ __all__ = ["NOTEBOOK_ORDER", "ARTEFACTS", "SECTIONS", "BEYOND_STEMS", "ReportErr
            "build_report", "main"]
 
 VOLATILE_START, VOLATILE_END = "<!-- volatile -->", "<!-- /volatile -->"
-
-# the names the tests have long read from this module: the modules' public names
-_statement, _merge_texts, _section_of = split_claim, merge_texts, section_of
-_BEYOND_CAPTIONS = BEYOND_CAPTIONS
-
 
 class ReportError(RuntimeError):
     """The report cannot be built: ``problems`` lists each missing or unreadable input.
