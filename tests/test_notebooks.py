@@ -222,6 +222,24 @@ PROSE_INPUTS = {
 }
 
 
+#: A markdown cell tagged so is a dated record of a past study (its numbers were measured then,
+#: by scripts no longer in the tree, and are not outputs of the notebook): exempt from the rule
+#: above, provided it states the date the study was run.
+STUDY_RECORD = "study-record"
+_DATE = r"\b20\d\d-\d\d-\d\d\b"
+
+
+def is_study_record(cell) -> bool:
+    return STUDY_RECORD in cell.get("metadata", {}).get("tags", [])
+
+
+def undated_study_records(cells) -> list[int]:
+    """The indices of cells tagged as a study record that are not a markdown cell stating a
+    date (so that the exemption cannot be taken silently)."""
+    return [i for i, c in enumerate(cells) if is_study_record(c)
+            and (c.cell_type != "markdown" or not re.search(_DATE, c.source))]
+
+
 def prose_numbers(source: str, inputs=()) -> list[str]:
     """The numbers of a markdown text that no allowed form explains, with some context."""
     text = source
@@ -244,18 +262,30 @@ def test_prose_numbers_rules():
                          "$T_{yr,3} = L_3 S_{bl}(3j\\omega)$, where the paper reports 325.1 Hz "
                          "against 310.5 and 313.3 Hz, the 15 and 20 deg CgLp, (2025)") == []
     assert prose_numbers("first resonance 710 Hz", {"710 Hz": "Sec. II"}) == []
+    record = {"metadata": {"tags": [STUDY_RECORD]}}
+    cells = [nbformat.v4.new_markdown_cell("A study run on 2026-12-15: 51 of 61", **record),
+             nbformat.v4.new_markdown_cell("A study: 51 of 61", **record),
+             nbformat.v4.new_code_cell("# run on 2026-12-15", **record),
+             nbformat.v4.new_markdown_cell("51 of 61 on 2026-12-15")]
+    assert undated_study_records(cells) == [1, 2]
+    assert [is_study_record(c) for c in cells] == [True, True, True, False]
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=STEMS)
 def test_prose_numbers_are_outputs(path):
     """No markdown cell carries a number that is a result: results are formatted in code cells
-    from the computed values, so that the prose cannot go stale (STYLE.md)."""
+    from the computed values, so that the prose cannot go stale (STYLE.md). A dated study
+    record (STUDY_RECORD) is exempt, and must state its date."""
     nb = nbformat.reads(path.read_text(), as_version=4)
-    markdown = [c.source for c in nb.cells if c.cell_type == "markdown"]
+    undated = undated_study_records(nb.cells)
+    assert not undated, (f"{path.stem}: cells {undated} are tagged {STUDY_RECORD!r} but are not "
+                         "markdown stating the date the study was run (YYYY-MM-DD)")
+    prose = [(i, c) for i, c in enumerate(nb.cells)
+             if c.cell_type == "markdown" and not is_study_record(c)]
     inputs = PROSE_INPUTS.get(path.stem, {})
-    unused = [p for p in inputs if not any(p in s for s in markdown)]
+    unused = [p for p in inputs if not any(p in c.source for _, c in prose)]
     assert not unused, f"{path.stem}: PROSE_INPUTS lists phrases no longer in its prose: {unused}"
-    found = [f"cell {i}: ...{ctx}..." for i, c in enumerate(nb.cells) if c.cell_type == "markdown"
+    found = [f"cell {i}: ...{ctx}..." for i, c in prose
              for ctx in prose_numbers(c.source, inputs)]
     assert not found, (f"{path.stem}: numbers in markdown that are not an allowed form (a result "
                        "belongs in a code cell that formats it):\n" + "\n".join(found))

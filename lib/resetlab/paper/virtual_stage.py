@@ -18,9 +18,10 @@ does not give and the stage has. Two models are kept, selectable by name:
   100 and 1 Hz (:func:`resetlab.experiment.calibrate_amplitude_noise`). It shows what the
   linear plant alone gives, and its ``A`` and ``sigma`` start the hysteresis model's fit.
 
-Why hysteresis, and why only it: ``docs/studies/table7/REPORT.md`` computes every candidate's
-Table VII before fitting anything. Of hysteresis, creep, 1/f noise and ADC/DAC quantisation,
-only a rate-independent actuator loss gives the paper's error level at 5-20 Hz and its slow
+Why hysteresis, and why only it: a study of 2026-12-15, recorded in the tracking notebook's
+section "Why hysteresis", computed every candidate's Table VII before fitting anything. Of
+hysteresis, creep, 1/f noise and ADC/DAC quantisation, only a rate-independent actuator loss
+gives the paper's error level at 5-20 Hz and its slow
 growth with frequency: with the NRC gain at ``1/G(0)`` the damped plant is an integrator, so the
 loop does not suppress an input disturbance above ``f_i`` and the hysteresis' error stays flat
 while the loop's own lag error grows. PI's small-signal figure, about 2 %, alone takes the table
