@@ -5,10 +5,11 @@ back, and bad input is refused."""
 import json
 from concurrent.futures import ThreadPoolExecutor
 
+import control as ct
 import numpy as np
 import pytest
 
-from resetlab.cglp import CgLp
+import resetlab as rl
 from resetlab.loop import DualLoop
 from resetlab.lti import shaping_filter
 from resetlab.paper import load_stage, paper_case
@@ -22,14 +23,15 @@ from resetlab.paper.autodesign import (
     design_case8,
     evaluate_design,
 )
-from resetlab.paper.cases import CASES, TrackingSpec, case_loop_blocks, tracking_controller
+from resetlab.paper.cases import F_FIRST_RESONANCE_HZ, NRC_GAMMA, NRC_N, paper_spec
 from resetlab.paper.designs import CONFIRM, FILES, SEED, load_designs, write_designs
 from resetlab.paper.designs import main as designs_main
 from resetlab.paper.results import find_root
+from resetlab.paper.spec import load_spec, spec_to_json
 from resetlab.units import db_to_mag, hz_to_rad, rad_to_deg, rad_to_hz
 
 W = hz_to_rad(np.geomspace(5.0, 8000.0, 4000))  # not the search's grids
-K_P_TABLE_V = CASES[7].tracking.k_p
+K_P_TABLE_V = paper_spec(7).tracking.k_p
 DESIGNS = find_root() / "designs"
 DESIGNS_QUICK = DESIGNS / "quick"
 
@@ -99,7 +101,7 @@ def test_quick_design_is_stable_and_consistent(quick, stage):
     quick.loop.check_stable()
     assert quick.check.ok and quick.resets_max == 2
     # the searched parameters rebuild the design's loop by the public route (build_loop)
-    rebuilt = build_loop(quick.search_parameters(), quick.k_p, stage)
+    rebuilt = build_loop(quick.parameters, quick.k_p, stage)
     w = hz_to_rad(np.geomspace(10.0, 5000.0, 200))
     np.testing.assert_allclose(rebuilt.open_loop(w), quick.loop.open_loop(w), rtol=1e-12)
     # the bound that stops k_p is named, with its slack under 0.05 deg / 0.02 dB: a predicted
@@ -119,23 +121,40 @@ def test_quick_design_is_stable_and_consistent(quick, stage):
     assert h.budget == "quick" and len(h.best_cost) == h.generations
 
 
-def test_parameters_dict_rebuilds_the_loop(quick, stage):
-    """The flat dict holds the whole controller: the CgLp from its corners, the shaping filter
-    from Table IV's fields, the tracking controller from Table V's, the NRC as the paper's."""
-    d = quick.parameters_dict()
-    cg = CgLp.from_corners(hz_to_rad(d["f_l_hz"]), hz_to_rad(d["f_f_hz"]), d["gamma"])
-    assert rad_to_hz(cg.omega_r) == pytest.approx(d["f_r_hz"], rel=1e-12)
-    cs = shaping_filter(cg.reset_element.base_linear, hz_to_rad(d["f_L_hz"]),
-                        hz_to_rad(d["f_H_hz"]), d["lam"], d["Q"], fit_order=2)
-    spec = TrackingSpec(**{f: d[f] for f in TrackingSpec.__dataclass_fields__})
-    assert spec == quick.tracking_spec()
-    assert (d["nrc_gamma"], d["nrc_n"], d["f_nrc_hz"]) == (1.0, 8.0, 710.0)
-    loop = DualLoop(stage, case_loop_blocks(7, stage)["damping"],
-                    cg.linear_part * tracking_controller(spec), cg.reset_element, cs)
+def test_the_design_is_a_controller_file_that_rebuilds_its_loop(quick, stage, tmp_path):
+    """The design's controller, written and read back as a file, is its loop bit for bit; and
+    its blocks built by hand (design_cglp, shaping_filter, Eq. 14-15, the paper's NRC) give
+    the same loop to rounding."""
+    c = quick.controller
+    path = tmp_path / "case8.json"
+    path.write_text(spec_to_json(c))
     w = hz_to_rad(np.geomspace(10.0, 5000.0, 300))
-    # the same blocks from the same numbers: equal to rounding (the fit is deterministic)
+    again = load_spec(path).loop(stage)
+    for n in (1, 3):
+        assert np.array_equal(again.open_loop(w, n), quick.loop.open_loop(w, n))
+    # Case 7 but for the searched blocks
+    case7 = paper_spec(7)
+    assert (c.damping, c.tracking.f_i_hz, c.tracking.notches[1], c.tracking.f_lpf_hz) == (
+        case7.damping, case7.tracking.f_i_hz, case7.tracking.notches[1], case7.tracking.f_lpf_hz)
+    assert (c.damping.gamma, c.damping.f_a_hz) == (NRC_GAMMA, NRC_N * F_FIRST_RESONANCE_HZ)
+    p, r, sh, n1 = quick.parameters, c.reset, c.shaping, c.tracking.notches[0]
+    assert (r.phase_lead_deg, r.f_c_hz, r.gamma) == (p["phase_lead_deg"], p["f_c_hz"], p["gamma"])
+    assert r.f_l_hz == pytest.approx(p["f_l_ratio"] * p["f_c_hz"], rel=1e-15)
+    assert (n1.f_hz, n1.q_num, n1.q_den, c.tracking.k_p) == (p["f_N1_hz"], p["Q_11"], p["Q_12"],
+                                                             quick.k_p)
+    cg = rl.design_cglp(np.deg2rad(r.phase_lead_deg), hz_to_rad(r.f_c_hz), hz_to_rad(r.f_l_hz),
+                        r.gamma)
+    cs = shaping_filter(cg.reset_element.base_linear, hz_to_rad(sh.f_L_hz), hz_to_rad(sh.f_H_hz),
+                        sh.lam, sh.Q, fit_order=2)
+    t = c.tracking
+    c_t = rl.pi_controller(t.k_p, hz_to_rad(t.f_i_hz))
+    for n in t.notches:
+        c_t = c_t * rl.notch(hz_to_rad(n.f_hz), n.q_num, n.q_den)
+    c_t = c_t * rl.lowpass(hz_to_rad(t.f_lpf_hz))
+    w_a = hz_to_rad(NRC_N * F_FIRST_RESONANCE_HZ)
+    nrc = ct.tf([NRC_GAMMA / stage.dc_gain, -NRC_GAMMA / stage.dc_gain * w_a], [1.0, w_a])
+    loop = DualLoop(stage, nrc, cg.linear_part * c_t, cg.reset_element, cs)
     np.testing.assert_allclose(loop.open_loop(w), quick.loop.open_loop(w), rtol=1e-9)
-    assert all(isinstance(v, float) for v in d.values())
 
 
 def test_the_map_is_used_and_changes_nothing(made):
@@ -365,16 +384,3 @@ def test_other_bad_inputs():
         confirm_by_simulation(paper_case(7), n_frequencies=1)
     with pytest.raises(ValueError, match="dt"):
         confirm_by_simulation(paper_case(7), dt=0.0)
-
-
-def test_the_design_as_a_controller_file(quick, tmp_path):
-    """Case 8 saved as a controller file loads back to the designed loop (the scorecard and
-    every other tool take it so)."""
-    from resetlab.paper.spec import load_spec, save_spec
-
-    path = save_spec(quick.spec(), tmp_path / "case8.json")
-    loop = load_spec(path).loop(quick.loop.plant)
-    w = np.geomspace(hz_to_rad(10.0), hz_to_rad(5000.0), 200)
-    # the CgLp by phase lead: the spec module builds the search's blocks from the same numbers
-    assert np.array_equal(loop.open_loop(w, 1), quick.loop.open_loop(w, 1))
-    assert np.array_equal(loop.sensitivity(w, 3), quick.loop.sensitivity(w, 3))

@@ -16,7 +16,7 @@ import pytest
 
 import resetlab as rl
 from resetlab import margins, signals, units
-from resetlab.paper import case_spec, paper_case
+from resetlab.paper import paper_case, paper_spec
 from resetlab.paper.runner import ParameterError, check_parameters
 from resetlab.units import hz_to_rad
 
@@ -179,8 +179,9 @@ CASES = [
     ("coherent window periods 0", lambda: signals.coherent_window([100.0], [0], DT), ValueError,
      "periods must be integers >= 1"),
     # -- the paper suite --------------------------------------------------------------------
-    ("case_spec 8", lambda: case_spec(8), ValueError, "case must be an integer 1..7; got 8"),
-    ("case_spec '3'", lambda: case_spec("3"), ValueError, "case must be an integer 1..7; got '3'"),
+    ("paper_spec 8", lambda: paper_spec(8), ValueError, "case must be an integer 1..7; got 8"),
+    ("paper_spec '3'", lambda: paper_spec("3"), ValueError,
+     "case must be an integer 1..7; got '3'"),
     ("paper_case plant string", lambda: paper_case(1, plant="x"), TypeError,
      "plant must be a python-control LTI or a plant object; got str"),
     ("runner gamma without design", lambda: check_parameters("cglp_hosidf", {"gamma": 0.9}),

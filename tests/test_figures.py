@@ -16,7 +16,7 @@ import resetlab as rl
 from resetlab import plotting
 from resetlab.experiment import MeasuredResponse
 from resetlab.paper import case_cglp, case_shaping, figures, load_stage, paper_case
-from resetlab.paper.cases import SHAPING_TABLE
+from resetlab.paper.cases import paper_spec
 from resetlab.paper.results import EXAMPLE_STEMS, find_root
 from resetlab.units import hz_to_rad, rad_to_hz
 
@@ -168,7 +168,7 @@ def test_fig7_and_fig8_shaping_filter():
 
 def test_fractional_fit():
     fractional = {k: rl.fractional_lead_lag(hz_to_rad(s.f_L_hz), hz_to_rad(s.f_H_hz), s.lam)
-                  for k, s in SHAPING_TABLE.items()}
+                  for k, s in ((k, paper_spec(k).shaping) for k in (6, 7))}
     fits = {k: c.fit(order=2, n_points=60) for k, c in fractional.items()}
     fig = figures.fractional_fit(fractional, fits, F_HZ, order=2)
     assert isinstance(fig, Figure) and _lines(fig) == [3 * 2, 2 * 2]

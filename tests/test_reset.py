@@ -5,7 +5,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 import resetlab as rl
-from resetlab.paper.cases import CGLP_TABLE
+from resetlab.paper.results import load_expected
 from resetlab.units import deg_to_rad, hz_to_rad, mag_to_db, rad_to_hz
 
 
@@ -43,8 +43,9 @@ def test_table_ii_omega_r(table_ii_case):
     # Eq. (21) with gamma = 0 gives Table II's omega_r within 1e-4 Hz: half a unit of the printed
     # last digit (5e-5) plus the printed omega_l's rounding carried through Eq. 21 (0.618 x 5e-5)
     k, cg = table_ii_case
-    phi = {2: 5, 3: 10, 4: 15, 5: 20}[k]
-    assert_allclose(rad_to_hz(cg.omega_r), CGLP_TABLE[phi].f_r_hz, rtol=0, atol=1e-4)
+    printed = next(e.value for e in load_expected("cglp_hosidf")
+                   if (e.artefact, e.case, e.quantity) == ("Table II", k, "omega_r"))
+    assert_allclose(rad_to_hz(cg.omega_r), printed, rtol=0, atol=1e-4)
 
 
 def test_cglp_unity_gain_at_dc_and_high_frequency(table_ii_case):

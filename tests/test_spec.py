@@ -13,7 +13,7 @@ from numpy.testing import assert_allclose, assert_array_equal
 
 import resetlab.paper.spec as sp
 from resetlab import UnstableLoopError
-from resetlab.paper import case_cglp, case_loop_blocks, case_shaping, load_stage, paper_case
+from resetlab.paper import case_cglp, case_shaping, paper_case, paper_spec
 from resetlab.plant import ModalPlant, Mode
 from resetlab.units import hz_to_rad
 
@@ -32,13 +32,16 @@ def _coefficients(sys):
         [float(v) for v in np.atleast_1d(sys.den[0][0])]
 
 
+def _case_dict(k):
+    """The JSON data of the paper's Case ``k``: its shipped file, parsed."""
+    resource = resources.files("resetlab.paper").joinpath(f"data/specs/case{k}.json")
+    return json.loads(resource.read_text(encoding="utf-8"))
+
+
 # -- the paper's seven cases ------------------------------------------------------------------
-@pytest.mark.slow
 @pytest.mark.parametrize("k", CASES)
-def test_paper_spec_loop_is_paper_case_bit_for_bit(k):
-    # the spec builds every block with the same calls in the same order as cases.py,
-    # so the responses are not merely close but identical
-    ours, theirs = sp.paper_spec(k).loop(), paper_case(k)
+def test_paper_case_is_the_loop_of_its_file_bit_for_bit(k):
+    ours, theirs = load_spec_file(k).loop(), paper_case(k)
     for a, b in zip(_responses(ours), _responses(theirs), strict=True):
         assert_array_equal(a, b)
     for name in ("damping", "tracking", "shaping"):
@@ -48,30 +51,26 @@ def test_paper_spec_loop_is_paper_case_bit_for_bit(k):
             assert _coefficients(a) == _coefficients(b)
 
 
+def load_spec_file(k):
+    """Case ``k``'s file read through the general loader, as a user reads one."""
+    path = CHECKOUT / "lib" / "resetlab" / "paper" / "data" / "specs" / f"case{k}.json"
+    return sp.load_spec(path)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("k", (1, 7))
 def test_paper_spec_loop_on_another_plant_is_paper_case_there(k, stand_in_plant):
-    ours, theirs = sp.paper_spec(k).loop(stand_in_plant), paper_case(k, plant=stand_in_plant)
+    ours, theirs = paper_spec(k).loop(stand_in_plant), paper_case(k, plant=stand_in_plant)
     for a, b in zip(_responses(ours), _responses(theirs), strict=True):
         assert_array_equal(a, b)
 
 
 @pytest.mark.parametrize("k", CASES)
-def test_shipped_files_are_regenerated_from_cases(k):
+def test_shipped_files_are_written_as_save_spec_writes_them(k, tmp_path):
     resource = resources.files("resetlab.paper").joinpath(f"data/specs/case{k}.json")
-    text = resource.read_text(encoding="utf-8")
-    assert text == sp.spec_to_json(sp.spec_of_case(k))  # byte for byte
-    assert json.loads(text) == sp.case_spec_dict(k)
-    assert sp.paper_spec(k) == sp.spec_of_case(k)
-
-
-def test_write_paper_specs_writes_the_shipped_files(tmp_path):
-    written = sp.write_paper_specs(tmp_path / "specs")
-    assert [p.name for p in written] == [f"case{k}.json" for k in CASES]
-    shipped = CHECKOUT / "lib" / "resetlab" / "paper" / "data" / "specs"
-    assert sorted(p.name for p in shipped.glob("*.json")) == sorted(p.name for p in written)
-    for p in written:
-        assert p.read_bytes() == (shipped / p.name).read_bytes()
+    written = sp.save_spec(paper_spec(k), tmp_path / f"case{k}.json")
+    assert written.read_bytes() == resource.read_bytes()  # canonical: byte for byte
+    assert paper_spec(k).name == f"Case {k}"
 
 
 def test_the_case_files_are_package_data():
@@ -87,18 +86,18 @@ def test_the_case_files_are_package_data():
 
 def test_paper_spec_refuses_a_case_that_is_not_one():
     with pytest.raises(ValueError, match="1..7"):
-        sp.paper_spec(8)
+        paper_spec(8)
 
 
 def test_paper_spec_values_are_the_tables():
-    spec = sp.paper_spec(6)
+    spec = paper_spec(6)
     assert spec.damping == sp.NrcDamping(1.0, 5680.0)
     assert spec.tracking.k_p == 1.2129 and spec.tracking.f_i_hz == 15.0
     assert spec.tracking.notches == (sp.NotchBlock(1000.0, 1.0571, 0.7),
                                      sp.NotchBlock(2582.0, 40.0, 5.0))
     assert spec.reset == sp.CgLpCorners(205.5480, 672.3213, 0.0)
     assert spec.shaping == sp.PaperShaping(200.0, 800.0, -0.4, 1.3, 2)
-    assert sp.paper_spec(1).reset is None and sp.paper_spec(1).shaping is None
+    assert paper_spec(1).reset is None and paper_spec(1).shaping is None
 
 
 # -- the general forms reproduce the paper's blocks -------------------------------------------
@@ -109,13 +108,13 @@ def test_case_7_with_general_blocks_is_case_7():
     cg = case_cglp(7)
     el = cg.reset_element
     num, den = _coefficients(cg.linear_part)
-    d = sp.case_spec_dict(7)
+    d = _case_dict(7)
     d["reset"] = {"type": "element", "A_R": el.A_R.tolist(), "B_R": el.B_R.ravel().tolist(),
                   "C_R": el.C_R.ravel().tolist(), "D_R": el.D_R, "A_rho": el.A_rho.tolist(),
                   "linear_part": {"type": "tf", "num": num, "den": den}}
     num, den = _coefficients(case_shaping(7))
     d["shaping"] = {"type": "tf", "num": num, "den": den}
-    num, den = _coefficients(case_loop_blocks(7, load_stage())["damping"])
+    num, den = _coefficients(paper_case(7).damping)
     d["damping"] = {"type": "tf", "num": num, "den": den}
     ours = sp.load_spec(d).loop()
     for a, b in zip(_responses(ours), _responses(paper_case(7)), strict=True):
@@ -124,7 +123,7 @@ def test_case_7_with_general_blocks_is_case_7():
 
 
 def test_cglp_by_phase_lead_has_that_lead():
-    d = sp.case_spec_dict(5)
+    d = _case_dict(5)
     d["reset"] = {"type": "cglp", "phase_lead_deg": 20.0, "f_c_hz": 330.0,
                   "f_l_hz": 181.2853, "gamma": 0.0}
     spec = sp.load_spec(d)
@@ -136,7 +135,7 @@ def test_cglp_by_phase_lead_has_that_lead():
 
 @pytest.mark.slow
 def test_custom_gamma_reaches_the_loop():
-    d = sp.case_spec_dict(7)
+    d = _case_dict(7)
     d["name"], d["reset"]["gamma"] = "Case 7, gamma_r = 0.5", 0.5
     spec = sp.load_spec(d)
     assert spec.reset.build().gamma == 0.5
@@ -144,13 +143,13 @@ def test_custom_gamma_reaches_the_loop():
     assert loop.reset.gamma.tolist() == [0.5]
     assert not np.allclose(loop.open_loop(W), paper_case(7).open_loop(W))
     # the same through dataclasses.replace
-    again = replace(sp.paper_spec(7), name=d["name"], reset=replace(sp.paper_spec(7).reset,
+    again = replace(paper_spec(7), name=d["name"], reset=replace(paper_spec(7).reset,
                                                                     gamma=0.5))
     assert again == spec
 
 
 def test_linear_loop_without_damping():
-    d = sp.case_spec_dict(1)
+    d = _case_dict(1)
     d["damping"] = None
     loop = sp.load_spec(d).loop(check_stability=False)
     assert loop.damping is None and loop.reset is None
@@ -158,10 +157,10 @@ def test_linear_loop_without_damping():
 
 # -- round trip -------------------------------------------------------------------------------
 def _custom_dicts():
-    lead = sp.case_spec_dict(4)
+    lead = _case_dict(4)
     lead["reset"] = {"type": "cglp", "phase_lead_deg": 15.0, "f_c_hz": 316.2,
                      "f_l_hz": 205.548, "gamma": 0.2}
-    element = sp.case_spec_dict(1)
+    element = _case_dict(1)
     element["description"] = "two states, the second one not reset; tf damping"
     element["reset"] = {"type": "element", "A_R": [[-100.0, 0.0], [1.0, -300.0]],
                         "B_R": [1.0, 0.0], "C_R": [100.0, 30.0], "D_R": 0.5,
@@ -172,7 +171,7 @@ def _custom_dicts():
     return [lead, element]
 
 
-@pytest.mark.parametrize("data", [sp.case_spec_dict(k) for k in (1, 7)] + _custom_dicts())
+@pytest.mark.parametrize("data", [_case_dict(k) for k in (1, 7)] + _custom_dicts())
 def test_round_trip(data, tmp_path):
     spec = sp.load_spec(data)
     path = sp.save_spec(spec, tmp_path / "sub" / "spec.json")
@@ -313,7 +312,7 @@ BAD = {
 @pytest.mark.parametrize("case", list(BAD), ids=list(BAD))
 def test_bad_spec_names_the_field(case):
     change, kind, field, words = BAD[case]
-    data = copy.deepcopy(sp.case_spec_dict(7))
+    data = copy.deepcopy(_case_dict(7))
     change(data)
     with pytest.raises(kind) as info:
         sp.load_spec(data)
@@ -325,7 +324,7 @@ def test_bad_spec_names_the_field(case):
 
 
 def test_error_from_a_file_names_the_file(tmp_path):
-    data = sp.case_spec_dict(7)
+    data = _case_dict(7)
     data["tracking"]["notches"][1]["q_num"] = -40.0
     path = tmp_path / "mine.json"
     path.write_text(json.dumps(data))
@@ -357,7 +356,7 @@ def test_missing_file_and_bad_source(tmp_path):
 
 
 def test_unstable_loop_names_the_spec(tmp_path):
-    data = sp.case_spec_dict(1)
+    data = _case_dict(1)
     data["name"], data["tracking"]["k_p"] = "too much gain", 10.0
     path = sp.save_spec(sp.load_spec(data), tmp_path / "hot.json")
     spec = sp.load_spec(path)  # a valid spec: only the loop around the stage is unstable
@@ -371,13 +370,13 @@ def test_unstable_loop_names_the_spec(tmp_path):
 def test_nrc_on_a_plant_without_dc_gain():
     free_mass = ModalPlant(1.0, 0.0, 1e4, (Mode(0.0, 0.0, 1e6), Mode(4000.0, 0.02, 1.0)))
     with pytest.raises(sp.SpecError) as info:
-        sp.paper_spec(1).loop(free_mass)
+        paper_spec(1).loop(free_mass)
     assert info.value.field == "damping" and "DC gain" in str(info.value)
 
 
 def test_bad_plant_type():
     with pytest.raises(TypeError, match="plant must be"):
-        sp.paper_spec(1).loop("stage")
+        paper_spec(1).loop("stage")
 
 
 def test_blocks_built_in_python_are_checked_too():
@@ -387,7 +386,7 @@ def test_blocks_built_in_python_are_checked_too():
     with pytest.raises(sp.SpecTypeError) as info:
         sp.TrackingBlock(1.0, 10.0, [{"f_hz": 1000.0, "q_num": 1.0, "q_den": 0.7}], 5e3)
     assert info.value.field == "notches[0]" and "load_spec" in str(info.value)
-    spec = sp.paper_spec(7)
+    spec = paper_spec(7)
     with pytest.raises(sp.SpecError) as info:
         replace(spec, reset=None)
     assert info.value.field == "shaping"

@@ -66,6 +66,7 @@ _EXPORTS = {
     "hosidf": ("hosidf", "trigger_phase"),
     "hysteresis": ("MajorLoop", "PrandtlIshlinskii"),
     "loop": ("DualLoop", "PseudoSensitivity", "ResetLoop", "UnstableLoopError"),
+    "loopfile": ("load_loop", "loop_from_dict", "loop_to_dict", "save_loop"),
     "lti": (
         "FractionalLeadLag",
         "RationalFit",

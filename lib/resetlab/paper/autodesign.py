@@ -84,33 +84,22 @@ import numbers
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
-from typing import Any
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import brentq, differential_evolution, minimize_scalar
 
 from .._validate import count, describe, positive_scalar
-from ..cglp import CgLp, design_cglp
+from ..cglp import CgLp
 from ..experiment import measure_resets, measure_responses
 from ..loop import DualLoop, ResetLoop, UnstableLoopError
-from ..lti import shaping_filter
 from ..margins import LoopMargins, crossover, loop_margins, max_admissible_gain
 from ..sim import SimulationDivergedError
 from ..units import db_to_mag, deg_to_rad, hz_to_rad, mag_to_db, rad_to_deg, rad_to_hz
-from .cases import (
-    CASES,
-    F_FIRST_RESONANCE_HZ,
-    NRC_GAMMA,
-    NRC_N,
-    SAMPLE_TIME,
-    TrackingSpec,
-    case_cglp,
-    case_loop_blocks,
-    tracking_controller,
-)
+from .cases import PHASE_LEAD_DEG, SAMPLE_TIME, case_cglp, paper_spec
 from .results import claim, result
-from .spec import SCHEMA, load_spec
+from .spec import CgLpPhaseLead, ControllerSpec, PaperShaping, SpecError, TrackingBlock
 from .stage import load_stage
 from .tuning import tune_case
 
@@ -456,14 +445,13 @@ class AutoDesign:
 
     Attributes
     ----------
-    phase_lead_deg, f_c_hz, f_l_hz, f_r_hz, f_f_hz, gamma : float
-        The CgLp: its phase lead [deg] at the design crossover ``f_c_hz`` [Hz], its
-        corners omega_l, omega_r, omega_f [Hz] (Table II) and reset factor gamma_r [-].
-    f_L_hz, f_H_hz, lam, Q : float
-        The shaping filter (Table IV, Eq. 22-24): corners [Hz], exponent and notch Q [-].
-    k_p, f_i_hz, f_N1_hz, Q_11, Q_12, f_N2_hz, Q_21, Q_22, f_lpf_hz : float
-        The tracking controller (Table V, Eq. 14-15); ``f_i_hz``, the second notch and
-        the low-pass are Case 7's.
+    parameters : dict
+        The design in the searched parameters (:data:`SEARCH_SPACE` names, paper units).
+    k_p : float
+        Its tracking gain [-].
+    controller : resetlab.paper.spec.ControllerSpec
+        The design as a controller (:func:`design_spec`, named "Case 8"): what
+        ``make design`` writes; its ``loop()`` is :attr:`loop`, bit for bit.
     loop : DualLoop
         The loop, checked stable.
     margins : LoopMargins
@@ -495,25 +483,9 @@ class AutoDesign:
         The optimiser's summary.
     """
 
-    phase_lead_deg: float
-    f_c_hz: float
-    f_l_hz: float
-    f_r_hz: float
-    f_f_hz: float
-    gamma: float
-    f_L_hz: float
-    f_H_hz: float
-    lam: float
-    Q: float
+    parameters: dict[str, float]
     k_p: float
-    f_i_hz: float
-    f_N1_hz: float
-    Q_11: float
-    Q_12: float
-    f_N2_hz: float
-    Q_21: float
-    Q_22: float
-    f_lpf_hz: float
+    controller: ControllerSpec = field(repr=False)
     loop: DualLoop = field(repr=False)
     margins: LoopMargins = field(repr=False)
     s_peak_db: float
@@ -540,75 +512,6 @@ class AutoDesign:
     def gm_db(self) -> float:
         """The gain margin [dB] (refined)."""
         return float(mag_to_db(self.margins.gain_margin))
-
-    def search_parameters(self) -> dict[str, float]:
-        """The design in the searched parameters (:data:`SEARCH_SPACE` names).
-
-        Returns
-        -------
-        dict
-            ``name -> value``, as :func:`build_loop` and :func:`evaluate_design` take it.
-        """
-        return {"phase_lead_deg": self.phase_lead_deg, "f_c_hz": self.f_c_hz,
-                "f_l_ratio": self.f_l_hz / self.f_c_hz, "gamma": self.gamma,
-                "f_L_hz": self.f_L_hz, "f_H_ratio": self.f_H_hz / self.f_L_hz,
-                "lam": self.lam, "Q": self.Q, "f_N1_hz": self.f_N1_hz, "Q_11": self.Q_11,
-                "Q_12": self.Q_12}
-
-    def parameters_dict(self) -> dict[str, float]:
-        """The controller as a flat dict, paper units, suffixed names.
-
-        Keys: the CgLp (``phase_lead_deg``, ``f_c_hz``, ``f_l_hz``, ``f_r_hz``,
-        ``f_f_hz``, ``gamma``: Table II's corners with the phase lead, its design
-        crossover and the reset factor; ``CgLp.from_corners(omega_l, omega_f, gamma)``
-        rebuilds it), the shaping filter (``f_L_hz``, ``f_H_hz``, ``lam``, ``Q``: Table
-        IV's, with ``shaping_fit_order`` 2, Eq. 22-24 on the PFORE's base-linear part),
-        the tracking controller (Table V's :class:`~resetlab.paper.cases.TrackingSpec`
-        fields) and the NRC held at the paper's (``nrc_gamma``, ``nrc_n``, ``f_nrc_hz``:
-        ``k = gamma/|G(0)|``, ``omega_a = n 2 pi f_nrc_hz``).
-
-        Returns
-        -------
-        dict
-            ``name -> float``.
-        """
-        names = ("phase_lead_deg", "f_c_hz", "f_l_hz", "f_r_hz", "f_f_hz", "gamma", "f_L_hz",
-                 "f_H_hz", "lam", "Q", "k_p", "f_i_hz", "f_N1_hz", "Q_11", "Q_12", "f_N2_hz",
-                 "Q_21", "Q_22", "f_lpf_hz")
-        out = {n: float(getattr(self, n)) for n in names}
-        return out | {"shaping_fit_order": 2.0, "nrc_gamma": float(NRC_GAMMA),
-                      "nrc_n": float(NRC_N), "f_nrc_hz": float(F_FIRST_RESONANCE_HZ)}
-
-    def spec(self, name: str = "Case 8", description: str | None = None):
-        """The design as a controller file's contents (:func:`design_spec`).
-
-        Parameters
-        ----------
-        name : str
-            The controller's name.
-        description : str, optional
-            Its description (default: how it was made and its predicted omega_b).
-
-        Returns
-        -------
-        resetlab.paper.spec.ControllerSpec
-            Its ``loop()`` is :attr:`loop`, bit for bit.
-        """
-        text = description or (
-            f"Designed by resetlab.paper.autodesign.design_case8: omega_b "
-            f"{rad_to_hz(self.margins.omega_b):.1f} Hz predicted under PM >= 60 deg, "
-            f"GM >= 6 dB, peak |S_er,1| <= 6 dB and two resets per period over 20-300 Hz.")
-        return design_spec(self.search_parameters(), self.k_p, name, text)
-
-    def tracking_spec(self) -> TrackingSpec:
-        """The tracking controller as a :class:`~resetlab.paper.cases.TrackingSpec`.
-
-        Returns
-        -------
-        TrackingSpec
-        """
-        return TrackingSpec(self.k_p, self.f_i_hz, self.f_N1_hz, self.Q_11, self.Q_12,
-                            self.f_N2_hz, self.Q_21, self.Q_22, self.f_lpf_hz)
 
 
 @dataclass(frozen=True, eq=False)
@@ -713,45 +616,55 @@ def case7_parameters() -> dict[str, float]:
     >>> p["phase_lead_deg"], round(p["f_c_hz"], 1), p["lam"], p["f_N1_hz"]
     (20.0, 329.6, -0.9, 1000.0)
     """
-    spec = CASES[7]
-    f_c = float(rad_to_hz(_design_crossover(case_cglp(7), deg_to_rad(spec.phi_l_deg))))
-    s, t = spec.shaping, spec.tracking
-    return {"phase_lead_deg": float(spec.phi_l_deg), "f_c_hz": f_c,
-            "f_l_ratio": spec.cglp.f_l_hz / f_c, "gamma": 0.0, "f_L_hz": s.f_L_hz,
-            "f_H_ratio": s.f_H_hz / s.f_L_hz, "lam": s.lam, "Q": s.Q, "f_N1_hz": t.f_N1_hz,
-            "Q_11": t.Q_11, "Q_12": t.Q_12}
+    spec, lead = _case7(), PHASE_LEAD_DEG[7]
+    f_c = float(rad_to_hz(_design_crossover(case_cglp(7), deg_to_rad(lead))))
+    s, n1 = spec.shaping, spec.tracking.notches[0]
+    return {"phase_lead_deg": float(lead), "f_c_hz": f_c,
+            "f_l_ratio": spec.reset.f_l_hz / f_c, "gamma": spec.reset.gamma, "f_L_hz": s.f_L_hz,
+            "f_H_ratio": s.f_H_hz / s.f_L_hz, "lam": s.lam, "Q": s.Q, "f_N1_hz": n1.f_hz,
+            "Q_11": n1.q_num, "Q_12": n1.q_den}
 
 
-def _tracking(p: dict[str, float], k_p: float) -> TrackingSpec:
+@lru_cache(maxsize=1)
+def _case7() -> ControllerSpec:
+    """The paper's Case 7 (its file), which a design keeps but for its searched blocks."""
+    return paper_spec(7)
+
+
+def _tracking(p: dict[str, float], k_p: float) -> TrackingBlock:
     """Case 7's tracking controller with the gain and first notch of ``p``."""
-    return replace(CASES[7].tracking, k_p=float(k_p), f_N1_hz=p["f_N1_hz"], Q_11=p["Q_11"],
-                   Q_12=p["Q_12"])
+    t = replace(_case7().tracking, k_p=float(k_p))
+    return t.with_notch(0, f_hz=p["f_N1_hz"], q_num=p["Q_11"], q_den=p["Q_12"])
 
 
-def _blocks(p: dict[str, float]) -> tuple[CgLp, Any]:
-    """The CgLp and shaping filter of ``p``; :class:`_Infeasible` if one cannot be built."""
+def _blocks(p: dict[str, float]) -> tuple[CgLpPhaseLead, PaperShaping]:
+    """The CgLp and shaping blocks of ``p``; :class:`_Infeasible` if one cannot be built."""
     try:
-        cg = design_cglp(deg_to_rad(p["phase_lead_deg"]), hz_to_rad(p["f_c_hz"]),
-                         hz_to_rad(p["f_l_ratio"] * p["f_c_hz"]), p["gamma"])
-    except ValueError as exc:
+        reset = CgLpPhaseLead(p["phase_lead_deg"], p["f_c_hz"], p["f_l_ratio"] * p["f_c_hz"],
+                              p["gamma"])
+    except SpecError as exc:
         raise _Infeasible("cglp", str(exc)) from None
     f_l, f_h = p["f_L_hz"], p["f_L_hz"] * p["f_H_ratio"]
     if f_h > F_H_MAX_HZ * (1 + 1e-12):
         raise _Infeasible("shaping", f"f_H = {f_h:.1f} Hz is above {F_H_MAX_HZ:g} Hz")
-    cs = shaping_filter(cg.reset_element.base_linear, hz_to_rad(f_l), hz_to_rad(f_h),
-                        p["lam"], p["Q"])
-    if np.any(np.real(cs.poles()) >= 0):
+    return reset, PaperShaping(f_l, f_h, p["lam"], p["Q"], 2)
+
+
+def _design(p: dict[str, float], k_p: float, name: str = "design",
+            description: str = "") -> ControllerSpec:
+    """The controller of ``p`` at gain ``k_p``: Case 7's file with the searched blocks."""
+    reset, shaping = _blocks(p)
+    return replace(_case7(), name=name, description=description, tracking=_tracking(p, k_p),
+                   reset=reset, shaping=shaping)
+
+
+def _loop(plant, p: dict[str, float], k_p: float) -> DualLoop:
+    """The loop of ``p`` at gain ``k_p`` (its controller's ``loop``, the blocks remembered
+    across gains); :class:`_Infeasible` if its shaping filter is unstable."""
+    loop = _design(p, k_p).loop(plant, check_stability=False)
+    if np.any(np.real(loop.shaping.poles()) >= 0):
         raise _Infeasible("shaping", "the shaping filter has a pole in the right half-plane")
-    return cg, cs
-
-
-def _loop(plant, damping, p: dict[str, float], k_p: float,
-          blocks: tuple[CgLp, Any] | None = None) -> DualLoop:
-    """The loop of ``p`` at gain ``k_p``; ``blocks``: ``_blocks(p)`` when already built (a
-    gain search changes ``k_p`` alone, and the shaping filter is a least-squares fit)."""
-    cg, cs = _blocks(p) if blocks is None else blocks
-    return DualLoop(plant, damping, cg.linear_part * tracking_controller(_tracking(p, k_p)),
-                    cg.reset_element, cs, check_stability=False)
+    return loop
 
 
 def _plant(plant):
@@ -807,9 +720,8 @@ def build_loop(parameters: Mapping[str, float], k_p: float, plant=None,
     p = _check_parameters(parameters)
     k = positive_scalar(k_p, "k_p", unit="1")
     plant = _plant(plant)
-    damping = case_loop_blocks(7, plant)["damping"]
     try:
-        loop = _loop(plant, damping, p, k)
+        loop = _loop(plant, p, k)
     except _Infeasible as exc:
         raise ValueError(f"parameters {p!r}: {exc}") from None
     if check_stability:
@@ -821,11 +733,12 @@ def design_spec(parameters: Mapping[str, float], k_p: float, name: str,
                 description: str = ""):
     """A design as a controller file's contents (:mod:`resetlab.paper.spec`).
 
-    The CgLp by phase lead (``phase_lead_deg`` at ``f_c_hz``, ``f_l_hz = f_l_ratio f_c_hz``,
-    ``gamma``: the route of :func:`build_loop`, so that the file's loop is the search's bit
-    for bit), the paper's shaping filter (``f_H_hz = f_H_ratio f_L_hz``, second-order fit),
-    Case 7's tracking controller with ``k_p`` and the first notch of ``parameters``, and the
-    paper's NRC.
+    How the search vector maps onto a controller: Case 7's file
+    (:func:`resetlab.paper.paper_spec`) with the CgLp by phase lead (``phase_lead_deg`` at
+    ``f_c_hz``, ``f_l_hz = f_l_ratio f_c_hz``, ``gamma``), the paper's shaping filter
+    (``f_H_hz = f_H_ratio f_L_hz``, second-order fit), and ``k_p`` and the first notch of
+    ``parameters`` in its tracking controller; its NRC, integrator, second notch and
+    low-pass are Case 7's. Every loop of the search is such a controller's ``loop``.
 
     Parameters
     ----------
@@ -848,20 +761,11 @@ def design_spec(parameters: Mapping[str, float], k_p: float, name: str,
         As :func:`build_loop`.
     """
     p = _check_parameters(parameters)
-    t = _tracking(p, positive_scalar(k_p, "k_p", unit="1"))
-    return load_spec({
-        "schema": SCHEMA, "name": name, "description": description,
-        "damping": {"type": "nrc", "gamma": float(NRC_GAMMA),
-                    "f_a_hz": float(NRC_N) * float(F_FIRST_RESONANCE_HZ)},
-        "tracking": {"k_p": t.k_p, "f_i_hz": t.f_i_hz,
-                     "notches": [{"f_hz": t.f_N1_hz, "q_num": t.Q_11, "q_den": t.Q_12},
-                                 {"f_hz": t.f_N2_hz, "q_num": t.Q_21, "q_den": t.Q_22}],
-                     "f_lpf_hz": t.f_lpf_hz},
-        "reset": {"type": "cglp", "phase_lead_deg": p["phase_lead_deg"], "f_c_hz": p["f_c_hz"],
-                  "f_l_hz": p["f_l_ratio"] * p["f_c_hz"], "gamma": p["gamma"]},
-        "shaping": {"type": "paper", "f_L_hz": p["f_L_hz"],
-                    "f_H_hz": p["f_L_hz"] * p["f_H_ratio"], "lambda": p["lam"], "Q": p["Q"],
-                    "fit_order": 2}})
+    k = positive_scalar(k_p, "k_p", unit="1")
+    try:
+        return _design(p, k, name, description)
+    except _Infeasible as exc:
+        raise ValueError(f"parameters {p!r}: {exc}") from None
 
 
 # -- the gain and the objective -----------------------------------------------------------------
@@ -932,7 +836,6 @@ class _Objective:
     def __init__(self, plant, n_margins: int, n_resets: int, n_simulated: int,
                  free: tuple[str, ...] = _NAMES, fixed: dict[str, float] | None = None) -> None:
         self.plant = plant
-        self.damping = case_loop_blocks(7, plant)["damping"]
         self.omega = hz_to_rad(np.geomspace(*_F_MARGINS_HZ, n_margins))
         self.omega_resets = hz_to_rad(np.geomspace(*RESETS_BAND_HZ, n_resets))
         self.omega_sim = hz_to_rad(np.geomspace(*RESETS_BAND_HZ, n_simulated))
@@ -965,13 +868,12 @@ class _Objective:
                 return _infeasible(p, "error")
 
     def _evaluate(self, p: dict[str, float], k_p: float | None) -> Evaluation:
-        blocks = _blocks(p)
-        L = _loop(self.plant, self.damping, p, 1.0, blocks).open_loop(self.omega, 1)
+        L = _loop(self.plant, p, 1.0).open_loop(self.omega, 1)
         c, limit = _gain(self.omega, L) if k_p is None else (float(k_p), "given")
         if c <= 0:
             return _infeasible(p, "no gain")
         wb = float(rad_to_hz(crossover(self.omega, c * L)))
-        loop = _loop(self.plant, self.damping, p, c, blocks)
+        loop = _loop(self.plant, p, c)
         try:
             loop.check_stable()
         except UnstableLoopError:
@@ -1156,7 +1058,7 @@ def _largest_gain(ok: Callable[[float], bool], c: float, step: float, rtol: floa
     return lo
 
 
-def _refined_gain(plant, damping, p: dict[str, float], k_search: float) -> float:
+def _refined_gain(plant, p: dict[str, float], k_search: float) -> float:
     """The largest gain of ``p`` meeting the refined PM, GM and |S| peak.
 
     The grid's gain on the fine grid first; the grid's interpolation can overstate GM
@@ -1164,11 +1066,10 @@ def _refined_gain(plant, damping, p: dict[str, float], k_search: float) -> float
     (2 % steps, then bisection to 1e-7) until the refined values meet their bounds.
     """
     w = _fine_grid()
-    blocks = _blocks(p)
-    c, _ = _gain(w, _loop(plant, damping, p, 1.0, blocks).open_loop(w, 1))
+    c, _ = _gain(w, _loop(plant, p, 1.0).open_loop(w, 1))
 
     def ok(gain: float) -> bool:
-        loop = _loop(plant, damping, p, gain, blocks)
+        loop = _loop(plant, p, gain)
         m = loop.margins(w)
         return (m.phase_margin >= _PM_MIN and m.gain_margin >= _GM_MIN
                 and _refined_s_peak(loop, w)[0] <= _S_MAX)
@@ -1250,14 +1151,12 @@ def confirm_by_simulation(loop: DualLoop, *, n_frequencies: int = _N_CONFIRM_FRE
                            *measured, dt)
 
 
-def _measured_gain(plant, damping, p: dict[str, float], k_p: float) -> float:
+def _measured_gain(plant, p: dict[str, float], k_p: float) -> float:
     """The largest gain ``<= k_p`` whose measured PM, GM and |S| peak meet their bounds
     (2 % steps down, then bisection to 0.1 %)."""
 
-    blocks = _blocks(p)
-
     def ok(gain: float) -> bool:
-        _, pm, gm, s = _measured_margins(_loop(plant, damping, p, gain, blocks), SAMPLE_TIME)
+        _, pm, gm, s = _measured_margins(_loop(plant, p, gain), SAMPLE_TIME)
         return pm >= PM_MIN_DEG and gm >= GM_MIN_DB and s <= S_PEAK_MAX_DB
 
     return _largest_gain(ok, k_p, 0.02, 1e-3, f"measured margins of {p!r}")
@@ -1301,18 +1200,17 @@ def _distinct(records: list[Evaluation], n: int) -> list[Evaluation]:
     return chosen
 
 
-def _candidate(plant, damping, e: Evaluation, confirm: str) -> Candidate:
+def _candidate(plant, e: Evaluation, confirm: str) -> Candidate:
     """Refine and simulate one evaluation of the search."""
     p = dict(e.parameters)
-    k_pred = _refined_gain(plant, damping, p, e.k_p)
+    k_pred = _refined_gain(plant, p, e.k_p)
     k_p = k_pred
-    blocks = _blocks(p)
-    loop = _loop(plant, damping, p, k_p, blocks)
+    loop = _loop(plant, p, k_p)
     check = check_constraints(loop)
     sim = confirm_by_simulation(loop) if check.ok else None
     if confirm == "margins" and sim is not None and sim.two_resets and not sim.margins_ok:
-        k_p = _measured_gain(plant, damping, p, k_p)
-        loop = _loop(plant, damping, p, k_p, blocks)
+        k_p = _measured_gain(plant, p, k_p)
+        loop = _loop(plant, p, k_p)
         check = check_constraints(loop)
         sim = confirm_by_simulation(loop) if check.ok else None
     return Candidate(p, k_p, loop, check, sim, float(e.omega_b_hz), k_pred)
@@ -1322,7 +1220,7 @@ def _passes(c: Candidate, confirm: str) -> bool:
     return c.margins_confirmed if confirm == "margins" else c.confirmed
 
 
-def _confirmed(plant, damping, records: list[Evaluation], n: int, confirm: str
+def _confirmed(plant, records: list[Evaluation], n: int, confirm: str
                ) -> list[Candidate]:
     """Refined and simulated candidates, the best passing one first.
 
@@ -1332,7 +1230,7 @@ def _confirmed(plant, damping, records: list[Evaluation], n: int, confirm: str
     """
     tried: list[Candidate] = []
     for e in _distinct(records, 4 * n):
-        tried.append(_candidate(plant, damping, e, confirm))
+        tried.append(_candidate(plant, e, confirm))
         if sum(_passes(c, confirm) for c in tried) == n:
             break
     passing = [c for c in tried if _passes(c, confirm)]
@@ -1516,7 +1414,7 @@ def design_case8(plant=None, *, budget: str = "full", seed: int = 0, map: Callab
     wb_de = max((e.omega_b_hz for e in recorder.records[:res.nfev] if e.feasible), default=0.0)
     wb_all = max((e.omega_b_hz for e in recorder.records if e.feasible), default=0.0)
     t_search = time.perf_counter() - t0
-    tried = _confirmed(plant, objective.damping, recorder.records, b["n_confirm"], confirm)
+    tried = _confirmed(plant, recorder.records, b["n_confirm"], confirm)
     scan = _local_scan(objective, tried[0].parameters)
     feasible, rejected, best_rejected = _history_summary(recorder.records)
     history = OptimisationHistory(budget, int(seed), b["popsize"], b["maxiter"],
@@ -1530,8 +1428,6 @@ def design_case8(plant=None, *, budget: str = "full", seed: int = 0, map: Callab
 def _auto_design(c: Candidate, others: tuple[Candidate, ...], history: OptimisationHistory,
                  scan: dict, confirm: str) -> AutoDesign:
     p = c.parameters
-    cg, _ = _blocks(p)
-    t = _tracking(p, c.k_p)
     binding = c.check.binding
     if confirm == "margins" and c.k_p < c.k_p_predicted:
         s = c.simulation
@@ -1541,12 +1437,13 @@ def _auto_design(c: Candidate, others: tuple[Candidate, ...], history: Optimisat
     binding += tuple(sorted(k for k in scan if k != "feasible"))
     u = _unit(p)
     at_bounds = tuple(n for n, v in zip(_NAMES, u, strict=True) if v < 0.005 or v > 0.995)
+    margins = c.loop.margins(_fine_grid())
+    text = (f"Designed by resetlab.paper.autodesign.design_case8: omega_b "
+            f"{rad_to_hz(margins.omega_b):.1f} Hz predicted under PM >= 60 deg, GM >= 6 dB, "
+            f"peak |S_er,1| <= 6 dB and two resets per period over 20-300 Hz.")
     return AutoDesign(
-        p["phase_lead_deg"], p["f_c_hz"], p["f_l_ratio"] * p["f_c_hz"],
-        float(rad_to_hz(cg.omega_r)), float(rad_to_hz(cg.omega_f)), p["gamma"], p["f_L_hz"],
-        p["f_L_hz"] * p["f_H_ratio"], p["lam"], p["Q"], c.k_p, float(t.f_i_hz), t.f_N1_hz,
-        t.Q_11, t.Q_12, t.f_N2_hz, t.Q_21, t.Q_22, t.f_lpf_hz, loop=c.loop,
-        margins=c.loop.margins(_fine_grid()), s_peak_db=c.check.s_peak_db,
+        dict(p), c.k_p, design_spec(p, c.k_p, "Case 8", text), loop=c.loop, margins=margins,
+        s_peak_db=c.check.s_peak_db,
         resets_max=c.check.resets_max, binding=binding, at_bounds=at_bounds, local_scan=scan,
         check=c.check, simulation=c.simulation, runner_ups=others, history=history)
 
@@ -1585,14 +1482,13 @@ def case7_constrained(plant=None, *, budget: str = "full", map: Callable = map
     """
     _check_budget_map(budget, map)
     plant = _plant(plant)
-    damping = case_loop_blocks(7, plant)["damping"]
     p7 = case7_parameters()
     b = BUDGETS[budget]
     obj = _Objective(plant, b["n_margins"], b["n_resets"], b["n_simulated"], free=_NOTCH,
                      fixed=p7)
     x, _ = _compass(obj, _Recorder(obj, map), obj.coordinates(p7), b["constrained_evaluations"])
     p = obj.parameters(x)
-    return p, _refined_gain(plant, damping, p, 1.0)
+    return p, _refined_gain(plant, p, 1.0)
 
 
 def case7_baselines(plant=None, *, simulate: bool = True,
@@ -1628,19 +1524,19 @@ def case7_baselines(plant=None, *, simulate: bool = True,
         If ``plant`` is not a plant.
     """
     plant = _plant(plant)
-    damping = case_loop_blocks(7, plant)["damping"]
     p7 = case7_parameters()
     out: dict[str, Baseline] = {}
 
     def add(name: str, text: str, p: dict, k_p: float) -> None:
-        loop = _loop(plant, damping, p, k_p)
+        loop = _loop(plant, p, k_p)
         out[name] = Baseline(name, text, p, k_p, loop, check_constraints(loop),
                              confirm_by_simulation(loop) if simulate else None)
 
-    add("table_v", "the paper's Case 7: Tables II, IV and V", p7, CASES[7].tracking.k_p)
+    add("table_v", "the paper's Case 7: Tables II, IV and V", p7, _case7().tracking.k_p)
     tuned = tune_case(7, plant, hz_to_rad(np.geomspace(10.0, 5000.0, 1500)))
+    n1 = tuned.tracking.notches[0]
     add("tuned", "tune_case(7): k_p and N_1 at PM >= 60 deg, GM >= 6 dB (|S| not bounded)",
-        p7 | {n: getattr(tuned.tracking, n) for n in _NOTCH}, tuned.tracking.k_p)
+        p7 | {"f_N1_hz": n1.f_hz, "Q_11": n1.q_num, "Q_12": n1.q_den}, tuned.tracking.k_p)
     p, k_p = case7_constrained(plant) if constrained is None else constrained
     add("constrained", "k_p and N_1 under all of design_case8's constraints (CgLp and "
         "shaping filter of Case 7)", _check_parameters(p), positive_scalar(k_p, "k_p", unit="1"))

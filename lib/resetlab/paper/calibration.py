@@ -59,7 +59,6 @@ from .cases import (
     NRC_N,
     TABLE_VI,
     case_cglp,
-    case_loop_blocks,
     paper_case,
 )
 
@@ -245,10 +244,10 @@ class _Evaluator:
         self.w = hz_to_rad(self.f)
         self.chain = {}
         for k in CASES:
-            blocks = case_loop_blocks(k, probe)
-            h1 = (np.ones_like(self.w, dtype=complex) if blocks["reset"] is None else
-                  paper_case(k, probe, check_stability=False).reset_hosidf(self.w, 1))
-            self.chain[k] = h1 * evaluate(blocks["tracking"], self.w)
+            loop = paper_case(k, probe, check_stability=False)
+            h1 = (np.ones_like(self.w, dtype=complex) if loop.reset is None else
+                  loop.reset_hosidf(self.w, 1))
+            self.chain[k] = h1 * evaluate(loop.tracking, self.w)
         w_a = NRC_N * hz_to_rad(F_FIRST_RESONANCE_HZ)
         self.allpass = (1j * self.w - w_a) / (1j * self.w + w_a)  # C_d = allpass/K
 

@@ -127,7 +127,7 @@ def search_record(design: AutoDesign, constrained: tuple[dict, float], seed: int
         "best_cost": list(h.best_cost), "best_rejected_hz": h.best_rejected_hz,
         "polish_evaluations": h.polish_evaluations, "polish_gain_hz": h.polish_gain_hz,
         "candidates_tried": h.candidates_tried, "message": h.message,
-        "case8": {"parameters": design.search_parameters(), "k_p": design.k_p,
+        "case8": {"parameters": design.parameters, "k_p": design.k_p,
                   "binding": list(design.binding), "at_bounds": list(design.at_bounds),
                   "local_scan": {k: list(v) for k, v in design.local_scan.items()}},
         "runner_ups": [{"parameters": c.parameters, "k_p": c.k_p,
@@ -174,7 +174,7 @@ def write_designs(out: Path | str, *, budget: str = "full", seed: int = SEED,
     out = Path(out)
     design = design_case8(plant, budget=budget, seed=seed, map=map, confirm=CONFIRM)
     constrained = case7_constrained(plant, budget=budget, map=map)
-    texts = {FILES[0]: spec_to_json(design.spec()),
+    texts = {FILES[0]: spec_to_json(design.controller),
              FILES[1]: spec_to_json(_constrained_spec(*constrained)),
              FILES[2]: json.dumps(search_record(design, constrained, seed, CONFIRM), indent=2,
                                   allow_nan=False) + "\n"}

@@ -80,7 +80,7 @@ from ..sweep import plant_grid
 from ..units import mag_to_db, rad_to_deg, rad_to_hz
 from ._formats import format_card_value
 from .autodesign import GM_MIN_DB, PM_MIN_DEG, S_PEAK_MAX_DB
-from .cases import SAMPLE_TIME, paper_case
+from .cases import SAMPLE_TIME, paper_case, paper_spec
 from .measures import (
     BAND_HZ,
     N_HARMONICS,
@@ -92,7 +92,7 @@ from .measures import (
     resets_scan,
 )
 from .results import read_results, result
-from .spec import load_spec, paper_spec
+from .spec import load_spec
 from .virtual_stage import DEFAULT_MODEL, TABLE_VII_HZ, VirtualStage, load_virtual_stage
 
 __all__ = [

@@ -8,9 +8,10 @@ frozen dataclasses), and :meth:`ControllerSpec.loop` builds the
 :class:`~resetlab.loop.DualLoop` around the calibrated stage (or any plant).
 The paper's seven cases are shipped as such files
 (``resetlab/paper/data/specs/case1.json`` .. ``case7.json``, read with
-:func:`paper_spec`), so a new idea is compared with them in the same terms::
+:func:`resetlab.paper.paper_spec`), so a new idea is compared with them in the same terms::
 
-    from resetlab.paper.spec import load_spec, paper_spec
+    from resetlab.paper import paper_spec
+    from resetlab.paper.spec import load_spec
     mine = load_spec("my_controller.json").loop()
     case7 = paper_spec(7).loop()
 
@@ -131,7 +132,7 @@ Examples
 --------
 >>> import numpy as np
 >>> from resetlab.paper import paper_case
->>> from resetlab.paper.spec import paper_spec
+>>> from resetlab.paper import paper_spec
 >>> spec = paper_spec(7)
 >>> spec.reset
 CgLpCorners(f_l_hz=181.2853, f_f_hz=882.7832, gamma=0.0)
@@ -149,8 +150,8 @@ import numbers
 import os
 from collections.abc import Mapping, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass, field
-from importlib import resources
+from dataclasses import dataclass, field, replace
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -165,13 +166,11 @@ from ..loop import DualLoop, UnstableLoopError
 from ..lti import evaluate, lowpass, notch, nrc, nrc_gain, pi_controller, shaping_filter
 from ..reset import ResetElement
 from ..units import deg_to_rad, hz_to_rad, rad_to_deg
-from .cases import CGLP_GAMMA, F_FIRST_RESONANCE_HZ, NRC_GAMMA, NRC_N, case_spec
 from .stage import load_stage
 
 __all__ = [
     "SCHEMA",
     "SPECS_RESOURCE",
-    "PAPER_FIT_ORDER",
     "SpecError",
     "SpecTypeError",
     "NrcDamping",
@@ -186,19 +185,13 @@ __all__ = [
     "load_spec",
     "save_spec",
     "spec_to_json",
-    "case_spec_dict",
-    "spec_of_case",
-    "paper_spec",
-    "write_paper_specs",
+    "spec_from_json",
 ]
 
 #: The schema (and version) this module reads and writes.
 SCHEMA = "resetlab.controller/1"
 #: The folder of the seven case files inside the package.
 SPECS_RESOURCE = "data/specs"
-#: Order of the rational fit of the shaping filter's ``C_L`` in the paper's cases
-#: (:func:`resetlab.paper.case_shaping`'s default, the paper's second-order ``invfreqs`` fit).
-PAPER_FIT_ORDER = 2
 
 
 # -- errors -----------------------------------------------------------------------------------
@@ -438,7 +431,7 @@ class NrcDamping(_Block):
         ----------
         plant : control.LTI or plant object
             The plant; ``plant.dc_gain`` is used when it has one, else its response
-            near 0 rad/s (as :func:`resetlab.paper.case_loop_blocks`).
+            near 0 rad/s.
 
         Returns
         -------
@@ -586,8 +579,7 @@ class TrackingBlock(_Block):
 
     Notes
     -----
-    Paper Eq. (14)-(15); built as :func:`resetlab.paper.tracking_controller` builds
-    Table V's, so the seven cases come out bit-identical.
+    Paper Eq. (14)-(15), the factors multiplied in that order.
 
     Examples
     --------
@@ -625,6 +617,40 @@ class TrackingBlock(_Block):
         for n in self.notches:
             c_t = c_t * n.build()
         return c_t * lowpass(hz_to_rad(self.f_lpf_hz))
+
+    def with_notch(self, j: int, **fields: float) -> TrackingBlock:
+        """This controller with fields of its notch ``j`` replaced.
+
+        Parameters
+        ----------
+        j : int
+            The notch's index in :attr:`notches` (0: ``N_1``).
+        **fields : float
+            New values of ``f_hz``, ``q_num``, ``q_den``.
+
+        Returns
+        -------
+        TrackingBlock
+
+        Raises
+        ------
+        SpecError
+            If there is no notch ``j``; as :class:`NotchBlock` for a field.
+        TypeError
+            If a field is not one of a notch's.
+
+        Examples
+        --------
+        >>> from resetlab.paper import paper_spec
+        >>> paper_spec(7).tracking.with_notch(0, f_hz=990.0).notches[0]
+        NotchBlock(f_hz=990.0, q_num=1.0571, q_den=0.7)
+        """
+        if isinstance(j, bool) or not isinstance(j, numbers.Integral) \
+                or not 0 <= j < len(self.notches):
+            raise SpecError("notches", f"has no notch {j!r}: indices 0..{len(self.notches) - 1}")
+        notches = list(self.notches)
+        notches[j] = replace(notches[j], **fields)
+        return replace(self, notches=tuple(notches))
 
 
 def _cglp_gamma(value: object) -> float:
@@ -749,7 +775,7 @@ class CgLpPhaseLead(_Block):
              f_c_hz=_positive(self.f_c_hz, "f_c_hz", "Hz"),
              f_l_hz=_positive(self.f_l_hz, "f_l_hz", "Hz"), gamma=_cglp_gamma(self.gamma))
         try:
-            self.build()
+            _reset_of(self)
         except ValueError:
             top = _largest_lead_deg(hz_to_rad(self.f_c_hz), hz_to_rad(self.f_l_hz), self.gamma)
             raise SpecError("phase_lead_deg", (
@@ -907,6 +933,22 @@ class PaperShaping(_Block):
 
 
 # -- the spec ---------------------------------------------------------------------------------
+@lru_cache(maxsize=256)
+def _reset_of(block: CgLpCorners | CgLpPhaseLead | ResetMatrices) -> CgLp | ResetElement:
+    """``block.build()``, remembered: a design search builds the same CgLp for every gain."""
+    return block.build()
+
+
+@lru_cache(maxsize=256)
+def _paper_shaping_of(shaping: PaperShaping, reset: CgLpCorners | CgLpPhaseLead | ResetMatrices
+                      ) -> ct.TransferFunction:
+    """The paper's ``C_s`` of ``shaping`` on ``reset``'s base-linear element, remembered (a
+    least-squares fit)."""
+    element = _reset_of(reset)
+    element = element.reset_element if isinstance(element, CgLp) else element
+    return shaping.build(element.base_linear)
+
+
 @dataclass(frozen=True)
 class ControllerSpec(_Block):
     """A controller for the dual loop, as read from a ``resetlab.controller/1`` file.
@@ -936,14 +978,14 @@ class ControllerSpec(_Block):
     See Also
     --------
     load_spec : read one from a file or JSON data.
-    paper_spec : the paper's cases.
+    resetlab.paper.paper_spec : the paper's cases.
 
     Examples
     --------
     Case 7 with another reset factor:
 
     >>> from dataclasses import replace
-    >>> from resetlab.paper.spec import paper_spec
+    >>> from resetlab.paper import paper_spec
     >>> spec = paper_spec(7)
     >>> mine = replace(spec, name="Case 7, gamma_r = 0.3", reset=replace(spec.reset, gamma=0.3))
     >>> mine.loop().reset.gamma.tolist()
@@ -993,7 +1035,7 @@ class ControllerSpec(_Block):
         return f"{self.source} (spec {self.name!r})" if self.source else f"spec {self.name!r}"
 
     def loop_blocks(self, plant: object = None) -> dict:
-        """The loop's blocks around ``plant``, as :func:`resetlab.paper.case_loop_blocks` gives.
+        """The loop's blocks around ``plant``: the keyword arguments of the loop.
 
         Parameters
         ----------
@@ -1020,14 +1062,14 @@ class ControllerSpec(_Block):
             raise TypeError(f"plant must be a python-control LTI or a plant object; "
                             f"got {type(plant).__name__}")
         c_t = self.tracking.build()
-        element = None if self.reset is None else self.reset.build()
+        element = None if self.reset is None else _reset_of(self.reset)
         if isinstance(element, CgLp):
             c_t = element.linear_part * c_t
             element = element.reset_element
         elif isinstance(self.reset, ResetMatrices) and self.reset.linear_part is not None:
             c_t = self.reset.linear_part.build() * c_t
         if isinstance(self.shaping, PaperShaping):
-            shaping = self.shaping.build(element.base_linear)
+            shaping = _paper_shaping_of(self.shaping, self.reset)
         else:
             shaping = None if self.shaping is None else self.shaping.build()
         if isinstance(self.damping, NrcDamping):
@@ -1067,7 +1109,7 @@ class ControllerSpec(_Block):
         The linear baseline on the calibrated stage: crossover [Hz] and phase margin [deg]
 
         >>> import numpy as np
-        >>> from resetlab.paper.spec import paper_spec
+        >>> from resetlab.paper import paper_spec
         >>> from resetlab.units import rad_to_deg, rad_to_hz
         >>> m = paper_spec(1).loop().margins(np.geomspace(10.0, 2e4, 3000))
         >>> round(float(rad_to_hz(m.omega_b)), 1), round(float(rad_to_deg(m.phase_margin)), 1)
@@ -1241,7 +1283,37 @@ def _no_duplicates(pairs: list) -> dict:
     return seen
 
 
-def _from_text(text: str, source: str) -> ControllerSpec:
+def spec_from_json(text: str, source: str = "") -> ControllerSpec:
+    """Read and check a controller spec from its JSON text (as :func:`load_spec` reads a file).
+
+    Parameters
+    ----------
+    text : str
+        The JSON text.
+    source : str
+        Where it comes from, for the messages (a file name); may be empty.
+
+    Returns
+    -------
+    ControllerSpec
+
+    Raises
+    ------
+    SpecError, SpecTypeError
+        As :func:`load_spec`, the messages starting with ``source``.
+    TypeError
+        If ``text`` or ``source`` is not a string.
+
+    Examples
+    --------
+    >>> from resetlab.paper import paper_spec
+    >>> from resetlab.paper.spec import spec_from_json, spec_to_json
+    >>> spec_from_json(spec_to_json(paper_spec(3))) == paper_spec(3)
+    True
+    """
+    if not isinstance(text, str) or not isinstance(source, str):
+        raise TypeError(f"text and source must be strings; got {type(text).__name__} and "
+                        f"{type(source).__name__}")
     try:
         try:
             data = json.loads(text, object_pairs_hook=_no_duplicates)
@@ -1313,7 +1385,7 @@ def load_spec(source: str | os.PathLike | Mapping) -> ControllerSpec:
     path = Path(source)
     if not path.is_file():
         raise FileNotFoundError(f"no controller spec at {path}")
-    return _from_text(path.read_text(encoding="utf-8"), str(path))
+    return spec_from_json(path.read_text(encoding="utf-8"), str(path))
 
 
 def spec_to_json(spec: ControllerSpec) -> str:
@@ -1336,7 +1408,8 @@ def spec_to_json(spec: ControllerSpec) -> str:
 
     Examples
     --------
-    >>> from resetlab.paper.spec import paper_spec, spec_to_json
+    >>> from resetlab.paper import paper_spec
+    >>> from resetlab.paper.spec import spec_to_json
     >>> spec_to_json(paper_spec(1)).splitlines()[1]
     '  "schema": "resetlab.controller/1",'
     """
@@ -1369,157 +1442,11 @@ def save_spec(spec: ControllerSpec, path: str | os.PathLike) -> Path:
     --------
     >>> import tempfile
     >>> from pathlib import Path
-    >>> from resetlab.paper.spec import load_spec, paper_spec, save_spec
+    >>> from resetlab.paper import paper_spec
+    >>> from resetlab.paper.spec import load_spec, save_spec
     >>> with tempfile.TemporaryDirectory() as tmp:
     ...     load_spec(save_spec(paper_spec(6), Path(tmp) / "case6.json")) == paper_spec(6)
     True
     """
     text = spec_to_json(spec)
     return write_text(path, text)
-
-
-# -- the paper's cases ------------------------------------------------------------------------
-def case_spec_dict(k: int) -> dict:
-    """The JSON data of the paper's Case ``k`` (1-7), from :mod:`resetlab.paper.cases`.
-
-    Tables II (the CgLp by its corners, ``gamma_r = 0``), IV (the shaping filter,
-    fit of order 2) and V (the tracking controller), and the NRC (``gamma = 1``,
-    ``f_a = n f_n = 8 x 710 Hz``). The shipped files are this, written by
-    :func:`write_paper_specs`.
-
-    Parameters
-    ----------
-    k : int
-        Case number 1..7.
-
-    Returns
-    -------
-    dict
-
-    Raises
-    ------
-    ValueError
-        If ``k`` is not an integer 1..7.
-
-    Examples
-    --------
-    >>> from resetlab.paper.spec import case_spec_dict
-    >>> case_spec_dict(5)["reset"]
-    {'type': 'cglp', 'f_l_hz': 181.2853, 'f_f_hz': 882.7832, 'gamma': 0.0}
-    """
-    case = case_spec(k)
-    t, cg, sh = case.tracking, case.cglp, case.shaping
-    parts = [f"NRC damping (gamma = {NRC_GAMMA:g}, n = {NRC_N:g}, "
-             f"f_n = {F_FIRST_RESONANCE_HZ:g} Hz)", "the Table V tracking controller"]
-    if cg is not None:
-        parts.append(f"the {cg.phi_l_deg:g} deg CgLp of Table II by its corners "
-                     f"(gamma_r = {CGLP_GAMMA:g})")
-    parts.append("the Table IV shaping filter" if sh is not None else "no shaping filter")
-    kind = "the linear baseline" if cg is None else "a CgLp case"
-    return {
-        "schema": SCHEMA,
-        "name": f"Case {case.number}",
-        "description": f"The paper's Case {case.number}, {kind}: {', '.join(parts)}.",
-        "damping": {"type": "nrc", "gamma": float(NRC_GAMMA),
-                    "f_a_hz": float(NRC_N * F_FIRST_RESONANCE_HZ)},
-        "tracking": {"k_p": float(t.k_p), "f_i_hz": float(t.f_i_hz),
-                     "notches": [{"f_hz": float(f), "q_num": float(q1), "q_den": float(q2)}
-                                 for f, q1, q2 in ((t.f_N1_hz, t.Q_11, t.Q_12),
-                                                   (t.f_N2_hz, t.Q_21, t.Q_22))],
-                     "f_lpf_hz": float(t.f_lpf_hz)},
-        "reset": None if cg is None else {"type": "cglp", "f_l_hz": float(cg.f_l_hz),
-                                          "f_f_hz": float(cg.f_f_hz),
-                                          "gamma": float(CGLP_GAMMA)},
-        "shaping": None if sh is None else {"type": "paper", "f_L_hz": float(sh.f_L_hz),
-                                            "f_H_hz": float(sh.f_H_hz),
-                                            "lambda": float(sh.lam), "Q": float(sh.Q),
-                                            "fit_order": PAPER_FIT_ORDER},
-    }
-
-
-def spec_of_case(k: int) -> ControllerSpec:
-    """The :class:`ControllerSpec` of the paper's Case ``k``, built from :func:`case_spec_dict`.
-
-    Parameters
-    ----------
-    k : int
-        Case number 1..7.
-
-    Returns
-    -------
-    ControllerSpec
-        Equal to :func:`paper_spec` ``(k)`` (the shipped file) while the files are current.
-
-    Raises
-    ------
-    ValueError
-        If ``k`` is not an integer 1..7.
-
-    Examples
-    --------
-    >>> from resetlab.paper.spec import paper_spec, spec_of_case
-    >>> spec_of_case(4) == paper_spec(4)
-    True
-    """
-    return load_spec(case_spec_dict(k))
-
-
-def paper_spec(k: int) -> ControllerSpec:
-    """The paper's Case ``k`` (1-7) as shipped: ``resetlab/paper/data/specs/case<k>.json``.
-
-    Read through :mod:`importlib.resources`, so it works from a wheel as from a checkout.
-
-    Parameters
-    ----------
-    k : int
-        Case number 1..7.
-
-    Returns
-    -------
-    ControllerSpec
-        Its :meth:`~ControllerSpec.loop` is :func:`resetlab.paper.paper_case` ``(k)``.
-
-    Raises
-    ------
-    ValueError
-        If ``k`` is not an integer 1..7.
-
-    Examples
-    --------
-    >>> from resetlab.paper.spec import paper_spec
-    >>> spec = paper_spec(6)
-    >>> spec.name, spec.reset.f_l_hz, spec.shaping.lam
-    ('Case 6', 205.548, -0.4)
-    """
-    number = case_spec(k).number
-    resource = f"{SPECS_RESOURCE}/case{number}.json"
-    text = resources.files(__package__).joinpath(resource).read_text(encoding="utf-8")
-    return _from_text(text, f"package data resetlab.paper/{resource}")
-
-
-def write_paper_specs(directory: str | os.PathLike) -> list[Path]:
-    """Write the seven case files ``case1.json`` .. ``case7.json`` into ``directory``.
-
-    To regenerate the shipped files after a change to :mod:`resetlab.paper.cases`:
-    ``write_paper_specs("lib/resetlab/paper/data/specs")`` in the checkout
-    (``tests/test_spec.py`` checks that they are current).
-
-    Parameters
-    ----------
-    directory : str or os.PathLike
-        The folder (created if needed).
-
-    Returns
-    -------
-    list of pathlib.Path
-        The files written, Case 1 first.
-
-    Examples
-    --------
-    >>> import tempfile
-    >>> from resetlab.paper.spec import write_paper_specs
-    >>> with tempfile.TemporaryDirectory() as tmp:
-    ...     [p.name for p in write_paper_specs(tmp)][-1]
-    'case7.json'
-    """
-    return [save_spec(spec_of_case(k), Path(directory) / f"case{k}.json") for k in range(1, 8)]

@@ -20,7 +20,7 @@ searched with Nelder-Mead, and the final margins recomputed by
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, dataclass, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from numpy.typing import NDArray
@@ -28,58 +28,61 @@ from numpy.typing import NDArray
 from .._files import write_text
 from ..design import tune_loop
 from ..loop import DualLoop
-from ..lti import evaluate, notch
+from ..lti import evaluate
 from ..margins import LoopMargins
-from ..units import db_to_mag, deg_to_rad, hz_to_rad
-from .cases import TrackingSpec, case_cglp, case_loop_blocks, case_spec, tracking_controller
+from ..units import db_to_mag, deg_to_rad
+from .cases import paper_spec
+from .spec import ControllerSpec, SpecError, TrackingBlock, load_spec
 
-__all__ = ["TuningResult", "tune_case", "case_loop", "save_tuned", "load_tuned"]
+__all__ = ["TuningResult", "tune_case", "save_tuned", "load_tuned"]
+
+#: The searched parameters (paper units) and the fields of the first notch ``N_1`` they are.
+NOTCH_1 = {"f_N1_hz": "f_hz", "Q_11": "q_num", "Q_12": "q_den"}
 
 
 @dataclass(frozen=True)
 class TuningResult:
-    """A tuned case: its tracking controller, loop and margins.
+    """A tuned case: its controller, loop and margins.
 
     Attributes
     ----------
     case : int
         The case number, 1-7.
-    tracking : TrackingSpec
-        The tuned tracking controller (Table V's fields).
+    spec : resetlab.paper.spec.ControllerSpec
+        The tuned controller: the case's file with the tuned ``k_p`` and ``N_1``.
     loop : resetlab.loop.DualLoop
-        The case's loop with it.
+        ``spec.loop(plant)``.
     margins : resetlab.margins.LoopMargins
         Its margins, with root refinement.
     """
 
     case: int
-    tracking: TrackingSpec
+    spec: ControllerSpec
     loop: DualLoop
     margins: LoopMargins
 
+    @property
+    def tracking(self) -> TrackingBlock:
+        """The tuned tracking controller ``C_t``."""
+        return self.spec.tracking
 
-def _n1(spec: TrackingSpec, omega: NDArray) -> NDArray:
-    """Response of the first notch ``N_1`` of ``spec`` (Eq. 15)."""
-    return evaluate(notch(hz_to_rad(spec.f_N1_hz), spec.Q_11, spec.Q_12), omega)
 
-
-def _loop(k: int, plant, spec: TrackingSpec) -> DualLoop:
-    """Case ``k`` around ``plant`` with the tracking controller ``spec``."""
-    blocks = case_loop_blocks(k, plant)
-    cg = case_cglp(k)
-    c_t = tracking_controller(spec)
-    tracking = c_t if cg is None else cg.linear_part * c_t
-    return DualLoop(plant, blocks["damping"], tracking, blocks["reset"], blocks["shaping"],
-                    check_stability=False)
+def _retuned(spec: ControllerSpec, gain: float | None = None, **notch1: float) -> ControllerSpec:
+    """``spec`` with the gain ``k_p`` and the first notch's fields (:data:`NOTCH_1` names)."""
+    tracking = spec.tracking if gain is None else replace(spec.tracking, k_p=float(gain))
+    if notch1:
+        tracking = tracking.with_notch(0, **{NOTCH_1[n]: float(v) for n, v in notch1.items()})
+    return replace(spec, tracking=tracking)
 
 
 def tune_case(k: int, plant, omega: NDArray, pm_min_deg: float = 60.0, gm_min_db: float = 6.0,
-              start: TrackingSpec | None = None, box_frequency: float = 0.1,
+              start: ControllerSpec | None = None, box_frequency: float = 0.1,
               box_q: float = 0.3, maxiter: int = 200) -> TuningResult:
     """Tune Case ``k``'s ``k_p`` and ``N_1`` to maximise ``omega_b`` (paper Sec. IV-A).
 
     :func:`resetlab.design.tune_loop` on the case's loop, with ``k_p`` as its gain
-    and ``f_N1_hz``, ``Q_11``, ``Q_12`` as its parameters.
+    and ``f_N1_hz``, ``Q_11``, ``Q_12`` (the first notch's ``f_hz``, ``q_num``,
+    ``q_den``) as its parameters.
 
     Parameters
     ----------
@@ -93,8 +96,8 @@ def tune_case(k: int, plant, omega: NDArray, pm_min_deg: float = 60.0, gm_min_db
         Lower bound on the phase margin [deg].
     gm_min_db : float
         Lower bound on the gain margin [dB].
-    start : TrackingSpec, optional
-        Starting point; default Table V's controller of the case.
+    start : ControllerSpec, optional
+        Starting point; default the case's file (:func:`resetlab.paper.paper_spec`).
     box_frequency, box_q : float
         Relative half-widths of the search box around the start for the notch
         frequency (10 %) and its Q factors (30 %): ``[start/(1 + box), start (1 + box)]``.
@@ -115,66 +118,42 @@ def tune_case(k: int, plant, omega: NDArray, pm_min_deg: float = 60.0, gm_min_db
         If ``k`` is not a case 1-7, the bounds or ``maxiter`` are out of range, ``omega`` is
         not a valid grid, or no gain meets the bounds (from :func:`resetlab.design.tune_loop`).
     TypeError
-        If ``plant`` is neither a python-control LTI nor a plant object.
+        If ``plant`` is neither a python-control LTI nor a plant object, or ``start`` is not
+        a ControllerSpec.
+    resetlab.paper.spec.SpecError
+        If the start's tracking controller has no notch.
     """
-    spec0 = start or case_spec(k).tracking
+    spec0 = paper_spec(k) if start is None else start
+    if not isinstance(spec0, ControllerSpec):
+        raise TypeError(f"start must be a ControllerSpec or None; got {type(spec0).__name__}")
+    n1 = spec0.tracking.with_notch(0).notches[0]
+
+    def loop_of(spec: ControllerSpec) -> DualLoop:
+        return spec.loop(plant, check_stability=False)
 
     # only N_1 and k_p change in the search: L_1 = (L_1 of the start)/(k_p N_1 of the start) N_1
-    fixed = _loop(k, plant, replace(spec0, k_p=1.0)).open_loop(omega, 1) / _n1(spec0, omega)
+    fixed = loop_of(_retuned(spec0, 1.0)).open_loop(omega, 1) / evaluate(n1.build(), omega)
 
     def build(gain: float, **notch1) -> DualLoop:
-        return _loop(k, plant, replace(spec0, k_p=gain, **notch1))
+        return loop_of(_retuned(spec0, gain, **notch1))
 
     def unit_open_loop(**notch1) -> NDArray:
-        return fixed * _n1(replace(spec0, **notch1), omega)
+        n = replace(n1, **{NOTCH_1[name]: float(v) for name, v in notch1.items()})
+        return fixed * evaluate(n.build(), omega)
 
     # a local retuning: notch frequency within +-box_frequency, Q factors within +-box_q
     box = {"f_N1_hz": box_frequency, "Q_11": box_q, "Q_12": box_q}
-    parameters = {name: (getattr(spec0, name), getattr(spec0, name) / (1.0 + b),
-                         getattr(spec0, name) * (1.0 + b)) for name, b in box.items()}
+    start_values = {name: getattr(n1, NOTCH_1[name]) for name in box}
+    parameters = {name: (start_values[name], start_values[name] / (1.0 + b),
+                         start_values[name] * (1.0 + b)) for name, b in box.items()}
     t = tune_loop(build, omega, parameters=parameters, pm_min=deg_to_rad(pm_min_deg),
                   gm_min=db_to_mag(gm_min_db), unit_open_loop=unit_open_loop,
                   maxiter=maxiter, xatol=1e-4, fatol=1e-7)
-    return TuningResult(k, replace(spec0, k_p=t.gain, **t.parameters), t.loop, t.margins)
-
-
-def case_loop(k: int, plant, spec: TrackingSpec, check_stability: bool = True) -> DualLoop:
-    """Case ``k`` around ``plant`` with the tracking controller ``spec`` (its CgLp and C_s kept).
-
-    Parameters
-    ----------
-    k : int
-        Case 1-7: its CgLp, shaping filter and NRC.
-    plant : plant object
-        The plant of the loop.
-    spec : TrackingSpec
-        The tracking controller (the CgLp's linear part is put in series with it).
-    check_stability : bool
-        Check that the base-linear closed loop is stable if True.
-
-    Returns
-    -------
-    resetlab.loop.DualLoop
-        The loop.
-
-    Raises
-    ------
-    ValueError
-        If ``k`` is not a case 1-7.
-    TypeError
-        If ``plant`` is neither a python-control LTI nor a plant object.
-    resetlab.loop.UnstableLoopError
-        If ``check_stability`` and a base-linear closed-loop pole is not in the open
-        left half-plane.
-    """
-    loop = _loop(k, plant, spec)
-    if check_stability:
-        loop.check_stable()
-    return loop
+    return TuningResult(int(k), _retuned(spec0, t.gain, **t.parameters), t.loop, t.margins)
 
 
 def save_tuned(tuned: dict[int, TuningResult], path: Path | str, grid_hz: tuple) -> Path:
-    """Write the tuned controllers (Table V's fields per case) and their grid as JSON.
+    """Write the tuned controllers (one controller file's data per case) and their grid as JSON.
 
     Written to a temporary name and renamed, so an interrupted write leaves no half file.
 
@@ -195,12 +174,12 @@ def save_tuned(tuned: dict[int, TuningResult], path: Path | str, grid_hz: tuple)
     return write_text(path, json.dumps({
         "written_by": "resetlab.paper.tuning.tune_case, PM >= 60 deg, GM >= 6 dB",
         "grid_hz": list(grid_hz),
-        "tracking": {str(k): asdict(t.tracking) for k, t in sorted(tuned.items())}},
+        "controllers": {str(k): t.spec.to_dict() for k, t in sorted(tuned.items())}},
         indent=1) + "\n")
 
 
-def load_tuned(path: Path | str, grid_hz: tuple) -> dict[int, TrackingSpec]:
-    """The tuned controllers written by :func:`save_tuned`, ``{case: TrackingSpec}``.
+def load_tuned(path: Path | str, grid_hz: tuple) -> dict[int, ControllerSpec]:
+    """The tuned controllers written by :func:`save_tuned`, ``{case: ControllerSpec}``.
 
     Parameters
     ----------
@@ -212,8 +191,8 @@ def load_tuned(path: Path | str, grid_hz: tuple) -> dict[int, TrackingSpec]:
 
     Returns
     -------
-    dict of int to TrackingSpec
-        The tuned controller of each case.
+    dict of int to ControllerSpec
+        The tuned controller of each case (its ``loop(plant)`` is the tuned loop).
 
     Raises
     ------
@@ -229,8 +208,8 @@ def load_tuned(path: Path | str, grid_hz: tuple) -> dict[int, TrackingSpec]:
     try:
         data = json.loads(path.read_text())
         grid = tuple(data["grid_hz"])
-        specs = {int(k): TrackingSpec(**v) for k, v in data["tracking"].items()}
-    except (json.JSONDecodeError, KeyError, TypeError, ValueError) as exc:
+        specs = {int(k): load_spec(v) for k, v in data["controllers"].items()}
+    except (json.JSONDecodeError, KeyError, TypeError, ValueError, SpecError) as exc:
         raise ValueError(f"{path}: not a tuned-controller file ({exc})") from None
     if grid != tuple(grid_hz):
         raise ValueError(f"{path} was tuned on the grid {list(grid)} (f_min_hz, f_max_hz, "
