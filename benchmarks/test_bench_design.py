@@ -22,7 +22,8 @@ import pytest
 
 from resetlab import discretise, measure_responses
 from resetlab.paper import SAMPLE_TIME, load_stage
-from resetlab.paper.autodesign import BUDGETS, _Objective, case7_parameters
+from resetlab.paper.autodesign import BUDGETS, _Objective
+from resetlab.paper.design_space import case7_parameters
 from resetlab.sweep import executor
 
 #: Points evaluated per round (a full-budget generation is 8 x 11 = 88).

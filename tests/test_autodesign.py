@@ -13,17 +13,10 @@ import resetlab as rl
 from resetlab.loop import DualLoop
 from resetlab.lti import shaping_filter
 from resetlab.paper import load_stage, paper_case
-from resetlab.paper.autodesign import (
-    N_HARMONICS,
-    SEARCH_SPACE,
-    build_loop,
-    case7_parameters,
-    check_constraints,
-    confirm_by_simulation,
-    design_case8,
-    evaluate_design,
-)
+from resetlab.paper.autodesign import design_case8, evaluate_design
 from resetlab.paper.cases import F_FIRST_RESONANCE_HZ, NRC_GAMMA, NRC_N, paper_spec
+from resetlab.paper.constraints import N_HARMONICS, check_constraints, confirm_by_simulation
+from resetlab.paper.design_space import SEARCH_SPACE, build_loop, case7_parameters
 from resetlab.paper.designs import CONFIRM, FILES, SEED, load_designs, write_designs
 from resetlab.paper.designs import main as designs_main
 from resetlab.paper.results import find_root

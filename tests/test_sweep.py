@@ -121,7 +121,8 @@ def test_a_design_search_generation_is_the_same_on_the_cluster(client):
     grids) evaluates a generation on two worker processes to the serial Evaluations, so that
     `make design` finds the same design on any number of workers."""
     from resetlab.paper import load_stage
-    from resetlab.paper.autodesign import BUDGETS, _Objective, case7_parameters
+    from resetlab.paper.autodesign import BUDGETS, _Objective
+    from resetlab.paper.design_space import case7_parameters
 
     b = BUDGETS["quick"]
     objective = _Objective(load_stage(), b["n_margins"], b["n_resets"],

@@ -4,25 +4,11 @@ The paper's Case 7 (Table II's 20 deg CgLp, Table IV's shaping filter, Table V's
 tracking controller) was tuned by hand. This module searches the same structure
 (the dual loop of Sec. III with the NRC damping loop, the integrator corner, the
 second notch and the low-pass filter held at Case 7's values) for the largest
-open-loop crossover ``omega_b`` (Eq. 12) under the paper's constraints:
-
-- ``PM >= 60 deg`` and ``GM >= 6 dB`` (the tuning rule of Sec. IV-A);
-- ``max |S_er,1| <= 6 dB`` (the sensitivity-peak constraint of Sec. IV-B);
-- two resets per period from 20 to 300 Hz (Sec. IV-B/C, the HOSIDF assumption),
-  predicted by the pseudo-sensitivity (:meth:`resetlab.loop.ResetLoop.pseudo_sensitivity`,
-  :data:`N_HARMONICS` odd harmonics) and counted on the simulated sampled loop;
-- a stable base-linear closed loop and a stable shaping filter.
-
-**What is searched** (:data:`SEARCH_SPACE`, in the paper's units): the CgLp (phase
-lead ``phase_lead_deg`` at its design crossover ``f_c_hz``, the lead corner as a ratio
-``f_l_ratio = f_l/f_c``, the reset factor ``gamma``; ``omega_f`` follows from
-:func:`resetlab.design_cglp` without the shaping filter, as Table II was designed),
-the shaping filter of Eq. (22)-(24) (``f_L_hz``, ``f_H_ratio = f_H/f_L``, ``lam``,
-``Q``; the second-order fit of the fractional part, as the paper; ``f_H`` at most
-:data:`F_H_MAX_HZ`), and the first notch (``f_N1_hz``, ``Q_11``, ``Q_12``, within
-:func:`resetlab.paper.tuning.tune_case`'s box around Table V: +-10 % in frequency,
-+-30 % in Q, for the reason given there). Table IV's ``phi_l`` is the CgLp's phase
-lead, not a parameter of the filter. ``k_p`` is not searched: at each point it is
+open-loop crossover ``omega_b`` (Eq. 12) under the paper's constraints
+(:mod:`resetlab.paper.constraints`: PM >= 60 deg, GM >= 6 dB, peak |S_er,1| <= 6 dB, two
+resets per period from 20 to 300 Hz, predicted and simulated, a stable base-linear loop)
+and a stable shaping filter. What is searched, and the controller each point is, is
+:mod:`resetlab.paper.design_space`'s. ``k_p`` is not searched: at each point it is
 the largest gain meeting PM, GM and the |S| peak on the sampled loop
 (:func:`resetlab.margins.max_admissible_gain` for PM and GM, then bisection on the
 |S| peak; ``L_1`` scales exactly with ``k_p``), as in the paper's procedure and
@@ -54,8 +40,9 @@ own ``constraints=`` is not used: it evaluates them apart from the objective, in
 the calling process, which a parallel ``map`` would not speed up.
 
 **The simulated count of resets is a constraint too.** The pseudo-sensitivity predicts
-multiple resets with :data:`N_HARMONICS` odd harmonics (fewer harmonics miss more of the
-multiple resets that simulation shows on the paper's Cases 4 and 5, and even 31 miss some),
+multiple resets with :data:`~resetlab.paper.constraints.N_HARMONICS` odd harmonics (fewer
+harmonics miss more of the multiple resets that simulation shows on the paper's Cases 4
+and 5, and even 31 miss some),
 and a search on the prediction alone finds designs that meet every predicted constraint and
 reset four to six times per period in simulation. So each point that passes the prediction
 is simulated too (the sampled 30 us loop of :mod:`resetlab.sim` at :data:`BUDGETS`'
@@ -83,92 +70,72 @@ import math
 import numbers
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field, replace
-from functools import lru_cache
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import brentq, differential_evolution, minimize_scalar
+from scipy.optimize import differential_evolution
 
 from .._validate import count, describe, positive_scalar
-from ..cglp import CgLp
-from ..experiment import measure_resets, measure_responses
+from ..experiment import measure_resets
 from ..loop import DualLoop, ResetLoop, UnstableLoopError
 from ..margins import LoopMargins, crossover, loop_margins, max_admissible_gain
 from ..sim import SimulationDivergedError
-from ..units import db_to_mag, deg_to_rad, hz_to_rad, mag_to_db, rad_to_deg, rad_to_hz
-from .cases import PHASE_LEAD_DEG, SAMPLE_TIME, case_cglp, paper_spec
+from ..units import hz_to_rad, mag_to_db, rad_to_deg, rad_to_hz
+from .cases import SAMPLE_TIME, paper_spec
+from .constraints import (
+    F_MARGINS_HZ,
+    GM_MIN,
+    GM_MIN_DB,
+    PM_MIN,
+    PM_MIN_DEG,
+    RESETS_BAND_HZ,
+    S_PEAK_MAX,
+    S_PEAK_MAX_DB,
+    ConstraintCheck,
+    SimulationCheck,
+    check_constraints,
+    confirm_by_simulation,
+    fine_grid,
+    measured_margins,
+    predicted_resets,
+    refined_s_peak,
+)
+from .design_space import (
+    NOTCH_1_PARAMETERS,
+    PARAMETER_NAMES,
+    SEARCH_SPACE,
+    Infeasible,
+    case7_parameters,
+    check_parameters,
+    design_loop,
+    design_spec,
+    plant_or_stage,
+)
 from .results import claim, result
-from .spec import CgLpPhaseLead, ControllerSpec, PaperShaping, SpecError, TrackingBlock
-from .stage import load_stage
+from .spec import ControllerSpec
 from .tuning import tune_case
 
 __all__ = [
-    "PM_MIN_DEG",
-    "GM_MIN_DB",
-    "S_PEAK_MAX_DB",
-    "RESETS_BAND_HZ",
-    "N_HARMONICS",
-    "F_H_MAX_HZ",
-    "SEARCH_SPACE",
     "DISTINCT",
     "BUDGETS",
     "PENALTIES",
     "Evaluation",
-    "ConstraintCheck",
-    "SimulationCheck",
     "Candidate",
     "OptimisationHistory",
     "AutoDesign",
     "Baseline",
-    "case7_parameters",
-    "build_loop",
     "evaluate_design",
-    "check_constraints",
-    "confirm_by_simulation",
     "result_rows",
     "design_case8",
-    "design_spec",
     "omega_b_of_cost",
     "case7_constrained",
     "case7_baselines",
 ]
 
-#: The paper's tuning rule (Sec. IV-A) and sensitivity-peak constraint (Sec. IV-B).
-PM_MIN_DEG = 60.0
-GM_MIN_DB = 6.0
-S_PEAK_MAX_DB = 6.0
-#: Band where two resets per period are required [Hz] (around the paper's 80-160 Hz
-#: problem band; the multiple_reset notebook's scan).
-RESETS_BAND_HZ = (20.0, 300.0)
-#: Odd harmonics up to this order in the reset prediction (see the module docstring).
-N_HARMONICS = 31
-#: Highest upper corner of the shaping filter [Hz]: half the 16.7 kHz Nyquist frequency of
-#: the 30 us controller, so that Tustin keeps the filter's shape.
-F_H_MAX_HZ = 8000.0
 #: Smallest Chebyshev distance, in the search box normalised to [0, 1], between two
 #: designs counted as distinct (a tenth of the range of at least one parameter).
 DISTINCT = 0.1
-
-#: The searched parameters: name -> (low, high, scale), in the paper's units. ``f_l_ratio``
-#: is ``f_l/f_c`` (Table II's omega_l over the CgLp's design crossover; Case 7: 0.55),
-#: ``f_H_ratio`` is ``f_H/f_L`` (Table IV; Case 7: 4). The notch box is tune_case's: Table
-#: V's value /1.1..*1.1 (frequency) and /1.3..*1.3 (Q factors).
-SEARCH_SPACE: dict[str, tuple[float, float, str]] = {
-    "phase_lead_deg": (5.0, 40.0, "lin"),
-    "f_c_hz": (250.0, 500.0, "log"),
-    "f_l_ratio": (0.15, 1.0, "log"),
-    "gamma": (-0.5, 0.5, "lin"),
-    "f_L_hz": (50.0, 1000.0, "log"),
-    "f_H_ratio": (1.5, 20.0, "log"),
-    "lam": (-2.0, 0.5, "lin"),
-    "Q": (0.5, 3.0, "log"),
-    "f_N1_hz": (1000.0 / 1.1, 1000.0 * 1.1, "log"),
-    "Q_11": (1.0571 / 1.3, 1.0571 * 1.3, "log"),
-    "Q_12": (0.7 / 1.3, 0.7 * 1.3, "log"),
-}
-_NAMES = tuple(SEARCH_SPACE)
-_NOTCH = ("f_N1_hz", "Q_11", "Q_12")
 
 #: Budgets of :func:`design_case8`: DE's population multiplier and generation limit, the
 #: search's grids (margins: points over 10-5000 Hz; predicted resets: points over 20-300 Hz;
@@ -187,17 +154,7 @@ PENALTIES: dict[str, float] = {"simulated resets": 0.0, "diverged": 1.0, "resets
                                "unstable": 2.0, "no gain": 2.5, "shaping": 2.8, "cglp": 3.0,
                                "error": 3.5}
 
-_F_MARGINS_HZ = (10.0, 5000.0)
-_N_MARGINS_FINE = 3000  # the refinement grid over _F_MARGINS_HZ
-_N_RESETS_FINE = 120  # the refined reset prediction over RESETS_BAND_HZ
-_N_CONFIRM_FREQUENCIES = 40  # the confirmation's simulated frequencies over RESETS_BAND_HZ
 _OMEGA_NORM = hz_to_rad(1000.0)  # the cost's scale [rad/s]
-_S_MAX = float(db_to_mag(S_PEAK_MAX_DB))
-_PM_MIN = float(deg_to_rad(PM_MIN_DEG))
-_GM_MIN = float(db_to_mag(GM_MIN_DB))
-#: A margin constraint is reported binding when its slack is below this (PM [deg], GM [dB],
-#: |S| [dB]).
-_BINDING = {"pm": 0.05, "gm": 0.02, "s_peak": 0.02}
 #: Steps of the local scan around the winner, in the normalised box.
 _SCAN_STEPS = (-0.05, -0.02, 0.02, 0.05)
 #: First and last step of the compass polish, in the normalised box.
@@ -248,95 +205,6 @@ class Evaluation:
     def feasible(self) -> bool:
         """True when every constraint holds on the search's grids."""
         return self.reason == ""
-
-
-@dataclass(frozen=True)
-class ConstraintCheck:
-    """The constraints checked on a loop with refined margins (:func:`check_constraints`).
-
-    Attributes
-    ----------
-    omega_b_hz, pm_deg, gm_db : float
-        Crossover [Hz], phase margin [deg], gain margin [dB] (refined, Eq. 12).
-    s_peak_db : float
-        Peak of ``|S_er,1|`` [dB] (refined).
-    f_s_peak_hz : float
-        Where the peak is [Hz].
-    resets_max : int
-        Largest predicted resets per period over the reset band.
-    f_multiple_resets_hz : tuple
-        ``(lowest, highest)`` frequency with more than two predicted resets [Hz], or ().
-    stable : bool
-        Base-linear closed loop stable.
-    slack : dict
-        ``pm`` [deg], ``gm`` [dB], ``s_peak`` [dB] beyond their bounds (negative: violated)
-        and ``resets`` (2 minus the largest predicted count).
-    violated : tuple of str
-        The constraints that fail (``pm``, ``gm``, ``s_peak``, ``resets``, ``stability``).
-    binding : tuple of str
-        The margin constraints within their tolerance of the bound (PM 0.05 deg, GM
-        0.02 dB, |S| 0.02 dB).
-    """
-
-    omega_b_hz: float
-    pm_deg: float
-    gm_db: float
-    s_peak_db: float
-    f_s_peak_hz: float
-    resets_max: int
-    f_multiple_resets_hz: tuple
-    stable: bool
-    slack: dict[str, float]
-    violated: tuple[str, ...]
-    binding: tuple[str, ...]
-
-    @property
-    def ok(self) -> bool:
-        """True when every constraint holds."""
-        return not self.violated
-
-
-@dataclass(frozen=True, eq=False)
-class SimulationCheck:
-    """The virtual experiment on one design (:func:`confirm_by_simulation`).
-
-    Attributes
-    ----------
-    f_hz : ndarray
-        Measurement frequencies over the reset band (coherent) [Hz].
-    resets_per_period : ndarray
-        Simulated mean resets per period there.
-    two_resets : bool
-        Exactly two resets per period at every one of them.
-    omega_b_hz, pm_deg, gm_db : float
-        Measured crossover [Hz], phase margin [deg] and gain margin [dB] (first harmonics
-        of sine responses near the predicted crossings, interpolated); nan if not measured.
-    s_peak_db : float
-        Largest measured ``|E_1/R_1|`` near the predicted |S| peak [dB] (nan if not
-        measured).
-    dt : float
-        Sample time of the simulated loop [s].
-    """
-
-    f_hz: NDArray[np.float64]
-    resets_per_period: NDArray[np.float64]
-    two_resets: bool
-    omega_b_hz: float
-    pm_deg: float
-    gm_db: float
-    s_peak_db: float
-    dt: float
-
-    @property
-    def resets_max(self) -> float:
-        """Largest simulated resets per period over the band."""
-        return float(self.resets_per_period.max())
-
-    @property
-    def margins_ok(self) -> bool:
-        """Measured PM >= 60 deg, GM >= 6 dB and |S| peak <= 6 dB."""
-        return bool(self.pm_deg >= PM_MIN_DEG and self.gm_db >= GM_MIN_DB
-                    and self.s_peak_db <= S_PEAK_MAX_DB)
 
 
 @dataclass(frozen=True, eq=False)
@@ -550,224 +418,6 @@ class Baseline:
         return self.check.omega_b_hz
 
 
-# -- the design's blocks ----------------------------------------------------------------------
-class _Infeasible(Exception):
-    """A design that cannot be built (``reason`` a key of :data:`PENALTIES`)."""
-
-    def __init__(self, reason: str, detail: str) -> None:
-        super().__init__(detail)
-        self.reason = reason
-
-
-def _check_parameters(parameters: object) -> dict[str, float]:
-    """The searched parameters, checked: every name of SEARCH_SPACE, finite numbers."""
-    if not isinstance(parameters, Mapping):
-        raise TypeError(f"parameters must be a dict with the keys of SEARCH_SPACE; got "
-                        f"{describe(parameters)}")
-    missing = [n for n in _NAMES if n not in parameters]
-    extra = [n for n in parameters if n not in SEARCH_SPACE]
-    if missing or extra:
-        raise ValueError(f"parameters must have exactly the keys of SEARCH_SPACE; missing "
-                         f"{missing}, unknown {extra}")
-    out = {}
-    for n in _NAMES:
-        v = parameters[n]
-        if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v):
-            raise ValueError(f"parameters[{n!r}] must be a finite real number; got "
-                             f"{describe(v)}")
-        out[n] = float(v)
-    for n in ("f_c_hz", "f_l_ratio", "f_L_hz", "Q", "f_N1_hz", "Q_11", "Q_12"):
-        if out[n] <= 0:
-            raise ValueError(f"parameters[{n!r}] must be > 0; got {out[n]!r}")
-    if out["f_H_ratio"] <= 1.0:
-        raise ValueError(f"parameters['f_H_ratio'] (f_H/f_L) must be > 1; got "
-                         f"{out['f_H_ratio']!r}")
-    if not -1.0 < out["gamma"] <= 1.0:
-        raise ValueError(f"parameters['gamma'] must be in (-1, 1]; got {out['gamma']!r}")
-    return out
-
-
-def _design_crossover(cg: CgLp, phase_lead: float) -> float:
-    """The lowest frequency in 100-1000 Hz where the CgLp's first-harmonic phase is
-    ``phase_lead`` [rad/s] (the cglp_hosidf notebook's design crossover of Table II)."""
-    w = hz_to_rad(np.geomspace(100.0, 1000.0, 400))
-    ph = np.angle(cg.hosidf(w, 1)) - phase_lead
-    k = int(np.flatnonzero(np.sign(ph[:-1]) != np.sign(ph[1:]))[0])
-    return float(brentq(lambda x: np.angle(cg.hosidf(np.array([x]), 1)[0]) - phase_lead,
-                        w[k], w[k + 1], xtol=1e-13 * w[k], rtol=1e-15))
-
-
-def case7_parameters() -> dict[str, float]:
-    """Case 7 in the searched parameters (:data:`SEARCH_SPACE`): Tables II, IV and V.
-
-    The design crossover ``f_c_hz`` is where Table II's 20 deg CgLp has 20 deg of phase
-    (329.6 Hz, on the rising side), so that :func:`build_loop` gives back Table II's
-    omega_f (882.7832 Hz) from ``phase_lead_deg``, ``f_c_hz`` and ``f_l_ratio``.
-
-    Returns
-    -------
-    dict
-        ``name -> value`` for every key of :data:`SEARCH_SPACE`.
-
-    Examples
-    --------
-    >>> from resetlab.paper.autodesign import case7_parameters
-    >>> p = case7_parameters()
-    >>> p["phase_lead_deg"], round(p["f_c_hz"], 1), p["lam"], p["f_N1_hz"]
-    (20.0, 329.6, -0.9, 1000.0)
-    """
-    spec, lead = _case7(), PHASE_LEAD_DEG[7]
-    f_c = float(rad_to_hz(_design_crossover(case_cglp(7), deg_to_rad(lead))))
-    s, n1 = spec.shaping, spec.tracking.notches[0]
-    return {"phase_lead_deg": float(lead), "f_c_hz": f_c,
-            "f_l_ratio": spec.reset.f_l_hz / f_c, "gamma": spec.reset.gamma, "f_L_hz": s.f_L_hz,
-            "f_H_ratio": s.f_H_hz / s.f_L_hz, "lam": s.lam, "Q": s.Q, "f_N1_hz": n1.f_hz,
-            "Q_11": n1.q_num, "Q_12": n1.q_den}
-
-
-@lru_cache(maxsize=1)
-def _case7() -> ControllerSpec:
-    """The paper's Case 7 (its file), which a design keeps but for its searched blocks."""
-    return paper_spec(7)
-
-
-def _tracking(p: dict[str, float], k_p: float) -> TrackingBlock:
-    """Case 7's tracking controller with the gain and first notch of ``p``."""
-    t = replace(_case7().tracking, k_p=float(k_p))
-    return t.with_notch(0, f_hz=p["f_N1_hz"], q_num=p["Q_11"], q_den=p["Q_12"])
-
-
-def _blocks(p: dict[str, float]) -> tuple[CgLpPhaseLead, PaperShaping]:
-    """The CgLp and shaping blocks of ``p``; :class:`_Infeasible` if one cannot be built."""
-    try:
-        reset = CgLpPhaseLead(p["phase_lead_deg"], p["f_c_hz"], p["f_l_ratio"] * p["f_c_hz"],
-                              p["gamma"])
-    except SpecError as exc:
-        raise _Infeasible("cglp", str(exc)) from None
-    f_l, f_h = p["f_L_hz"], p["f_L_hz"] * p["f_H_ratio"]
-    if f_h > F_H_MAX_HZ * (1 + 1e-12):
-        raise _Infeasible("shaping", f"f_H = {f_h:.1f} Hz is above {F_H_MAX_HZ:g} Hz")
-    return reset, PaperShaping(f_l, f_h, p["lam"], p["Q"], 2)
-
-
-def _design(p: dict[str, float], k_p: float, name: str = "design",
-            description: str = "") -> ControllerSpec:
-    """The controller of ``p`` at gain ``k_p``: Case 7's file with the searched blocks."""
-    reset, shaping = _blocks(p)
-    return replace(_case7(), name=name, description=description, tracking=_tracking(p, k_p),
-                   reset=reset, shaping=shaping)
-
-
-def _loop(plant, p: dict[str, float], k_p: float) -> DualLoop:
-    """The loop of ``p`` at gain ``k_p`` (its controller's ``loop``, the blocks remembered
-    across gains); :class:`_Infeasible` if its shaping filter is unstable."""
-    loop = _design(p, k_p).loop(plant, check_stability=False)
-    if np.any(np.real(loop.shaping.poles()) >= 0):
-        raise _Infeasible("shaping", "the shaping filter has a pole in the right half-plane")
-    return loop
-
-
-def _plant(plant):
-    """``plant``, or the calibrated stage for None; a TypeError for what is no plant."""
-    if plant is None:
-        return load_stage()
-    if not callable(plant):
-        raise TypeError(f"plant must be a plant object or a python-control LTI; got "
-                        f"{describe(plant)}")
-    return plant
-
-
-def build_loop(parameters: Mapping[str, float], k_p: float, plant=None,
-               check_stability: bool = True) -> DualLoop:
-    """The dual loop of a design: Case 7 with the CgLp, shaping filter and notch of ``parameters``.
-
-    Parameters
-    ----------
-    parameters : dict
-        The searched parameters (:data:`SEARCH_SPACE` names, paper units), e.g.
-        :func:`case7_parameters`.
-    k_p : float
-        Tracking gain [-], > 0.
-    plant : optional
-        The plant; default the calibrated stage (:func:`resetlab.paper.load_stage`).
-    check_stability : bool
-        Raise :class:`~resetlab.loop.UnstableLoopError` if the base-linear loop is unstable.
-
-    Returns
-    -------
-    DualLoop
-
-    Raises
-    ------
-    TypeError, ValueError
-        If ``parameters`` is not a dict with every key of :data:`SEARCH_SPACE` (finite,
-        positive where a frequency, ratio or Q), ``k_p`` is not > 0, the CgLp's phase
-        lead cannot be reached at ``f_c_hz``, or the shaping filter is unstable or its
-        ``f_H`` above :data:`F_H_MAX_HZ`.
-
-    Examples
-    --------
-    Case 7 rebuilt from its parameters:
-
-    >>> import numpy as np
-    >>> from resetlab.paper import paper_case
-    >>> from resetlab.paper.autodesign import build_loop, case7_parameters
-    >>> w = np.geomspace(1e2, 3e4, 2000)
-    >>> a = build_loop(case7_parameters(), 1.2129).open_loop(w)
-    >>> bool(np.allclose(a, paper_case(7).open_loop(w), rtol=1e-9))
-    True
-    """
-    p = _check_parameters(parameters)
-    k = positive_scalar(k_p, "k_p", unit="1")
-    plant = _plant(plant)
-    try:
-        loop = _loop(plant, p, k)
-    except _Infeasible as exc:
-        raise ValueError(f"parameters {p!r}: {exc}") from None
-    if check_stability:
-        loop.check_stable()
-    return loop
-
-
-def design_spec(parameters: Mapping[str, float], k_p: float, name: str,
-                description: str = ""):
-    """A design as a controller file's contents (:mod:`resetlab.paper.spec`).
-
-    How the search vector maps onto a controller: Case 7's file
-    (:func:`resetlab.paper.paper_spec`) with the CgLp by phase lead (``phase_lead_deg`` at
-    ``f_c_hz``, ``f_l_hz = f_l_ratio f_c_hz``, ``gamma``), the paper's shaping filter
-    (``f_H_hz = f_H_ratio f_L_hz``, second-order fit), and ``k_p`` and the first notch of
-    ``parameters`` in its tracking controller; its NRC, integrator, second notch and
-    low-pass are Case 7's. Every loop of the search is such a controller's ``loop``.
-
-    Parameters
-    ----------
-    parameters : dict
-        The searched parameters (:data:`SEARCH_SPACE` names, paper units).
-    k_p : float
-        Tracking gain [-], > 0.
-    name : str
-        The controller's name.
-    description : str
-        Its description.
-
-    Returns
-    -------
-    resetlab.paper.spec.ControllerSpec
-
-    Raises
-    ------
-    TypeError, ValueError
-        As :func:`build_loop`.
-    """
-    p = _check_parameters(parameters)
-    k = positive_scalar(k_p, "k_p", unit="1")
-    try:
-        return _design(p, k, name, description)
-    except _Infeasible as exc:
-        raise ValueError(f"parameters {p!r}: {exc}") from None
-
-
 # -- the gain and the objective -----------------------------------------------------------------
 def _s_peak(L: NDArray) -> float:
     return float(np.max(np.abs(1.0 / (1.0 + L))))
@@ -776,31 +426,27 @@ def _s_peak(L: NDArray) -> float:
 def _gain(omega: NDArray, L: NDArray) -> tuple[float, str]:
     """The largest gain of the unit loop ``L`` meeting PM, GM and the |S| peak on the grid,
     and which constraint stops it (0, "" if none)."""
-    c = max_admissible_gain(omega, L, _PM_MIN, _GM_MIN)
+    c = max_admissible_gain(omega, L, PM_MIN, GM_MIN)
     if c <= 0:
         return 0.0, ""
-    if _s_peak(c * L) <= _S_MAX:
+    if _s_peak(c * L) <= S_PEAK_MAX:
         m = loop_margins(omega, c * L)
         pm_slack = rad_to_deg(m.phase_margin) - PM_MIN_DEG
         gm_slack = mag_to_db(m.gain_margin) - GM_MIN_DB
         return c, "pm" if pm_slack <= gm_slack else "gm"
     lo, hi = 0.01 * c, c
-    if _s_peak(lo * L) > _S_MAX:
+    if _s_peak(lo * L) > S_PEAK_MAX:
         return 0.0, ""
     while hi / lo > 1.0 + 1e-10:  # the |S| peak grows with the gain near the crossover
         mid = math.sqrt(lo * hi)
-        lo, hi = (mid, hi) if _s_peak(mid * L) <= _S_MAX else (lo, mid)
+        lo, hi = (mid, hi) if _s_peak(mid * L) <= S_PEAK_MAX else (lo, mid)
     try:  # a lower gain can break PM or GM on a conditional loop, or lose the crossover
         m = loop_margins(omega, lo * L)
     except ValueError:
         return 0.0, ""
-    if m.phase_margin < _PM_MIN or m.gain_margin < _GM_MIN:
+    if m.phase_margin < PM_MIN or m.gain_margin < GM_MIN:
         return 0.0, ""
     return lo, "s_peak"
-
-
-def _resets(loop: ResetLoop, omega: NDArray) -> NDArray:
-    return loop.pseudo_sensitivity(omega, N_HARMONICS).resets_per_period
 
 
 def _to_x(name: str, value: float) -> float:
@@ -811,7 +457,7 @@ def _from_x(name: str, x: float) -> float:
     return math.exp(x) if SEARCH_SPACE[name][2] == "log" else float(x)
 
 
-def _unit(p: Mapping[str, float], names: tuple[str, ...] = _NAMES) -> NDArray:
+def _unit(p: Mapping[str, float], names: tuple[str, ...] = PARAMETER_NAMES) -> NDArray:
     """``p`` in the search box normalised to [0, 1] (log coordinates where searched so)."""
     lo = np.array([_to_x(n, SEARCH_SPACE[n][0]) for n in names])
     hi = np.array([_to_x(n, SEARCH_SPACE[n][1]) for n in names])
@@ -834,9 +480,10 @@ class _Objective:
     """
 
     def __init__(self, plant, n_margins: int, n_resets: int, n_simulated: int,
-                 free: tuple[str, ...] = _NAMES, fixed: dict[str, float] | None = None) -> None:
+                 free: tuple[str, ...] = PARAMETER_NAMES,
+                 fixed: dict[str, float] | None = None) -> None:
         self.plant = plant
-        self.omega = hz_to_rad(np.geomspace(*_F_MARGINS_HZ, n_margins))
+        self.omega = hz_to_rad(np.geomspace(*F_MARGINS_HZ, n_margins))
         self.omega_resets = hz_to_rad(np.geomspace(*RESETS_BAND_HZ, n_resets))
         self.omega_sim = hz_to_rad(np.geomspace(*RESETS_BAND_HZ, n_simulated))
         self.free = tuple(free)
@@ -861,24 +508,24 @@ class _Objective:
         with np.errstate(all="ignore"):
             try:
                 return self._evaluate(p, k_p)
-            except _Infeasible as exc:
+            except Infeasible as exc:
                 return _infeasible(p, exc.reason)
             except (ValueError, ArithmeticError, np.linalg.LinAlgError):
                 # a point where an analysis fails (counted in the history as "error")
                 return _infeasible(p, "error")
 
     def _evaluate(self, p: dict[str, float], k_p: float | None) -> Evaluation:
-        L = _loop(self.plant, p, 1.0).open_loop(self.omega, 1)
+        L = design_loop(self.plant, p, 1.0).open_loop(self.omega, 1)
         c, limit = _gain(self.omega, L) if k_p is None else (float(k_p), "given")
         if c <= 0:
             return _infeasible(p, "no gain")
         wb = float(rad_to_hz(crossover(self.omega, c * L)))
-        loop = _loop(self.plant, p, c)
+        loop = design_loop(self.plant, p, c)
         try:
             loop.check_stable()
         except UnstableLoopError:
             return _infeasible(p, "unstable", c, wb, limit)
-        n_r = _resets(loop, self.omega_resets)
+        n_r = predicted_resets(loop, self.omega_resets)
         share = float(np.mean(n_r > 2))
         if share > 0:
             return _infeasible(p, "resets", c, wb, limit, int(n_r.max()), share)
@@ -945,100 +592,12 @@ def evaluate_design(parameters: Mapping[str, float], plant=None, *, k_p: float |
     >>> round(e.omega_b_hz, 1), e.gain_limit, e.feasible
     (309.9, 's_peak', True)
     """
-    p = _check_parameters(parameters)
+    p = check_parameters(parameters)
     k = None if k_p is None else positive_scalar(k_p, "k_p", unit="1")
     n_m = count(n_margins, "n_margins", 100)
     n_r = count(n_resets, "n_resets", 2)
     n_s = count(n_simulated, "n_simulated", 2)
-    return _Objective(_plant(plant), n_m, n_r, n_s).evaluate_parameters(p, k)
-
-
-# -- refined checks -----------------------------------------------------------------------------
-def _fine_grid() -> NDArray:
-    return hz_to_rad(np.geomspace(*_F_MARGINS_HZ, _N_MARGINS_FINE))
-
-
-def _refined_s_peak(loop: ResetLoop, omega: NDArray) -> tuple[float, float]:
-    """Peak of |S_er,1| [ratio] and where [rad/s]: the grid's, refined in log frequency."""
-    s = np.abs(loop.sensitivity(omega, 1))
-    k = int(np.argmax(s))
-    lo, hi = omega[max(k - 1, 0)], omega[min(k + 1, omega.size - 1)]
-    sol = minimize_scalar(lambda x: -abs(loop.sensitivity(np.array([math.exp(x)]), 1)[0]),
-                          bounds=(math.log(lo), math.log(hi)), method="bounded",
-                          options={"xatol": 1e-9})
-    if -sol.fun > s[k]:
-        return float(-sol.fun), float(math.exp(sol.x))
-    return float(s[k]), float(omega[k])
-
-
-def _as_loop(loop: object) -> ResetLoop:
-    if not isinstance(loop, ResetLoop):
-        raise TypeError(f"loop must be a DualLoop (a ResetLoop); got {describe(loop)}")
-    return loop
-
-
-def check_constraints(loop: DualLoop, *, n_margins: int = _N_MARGINS_FINE,
-                      n_resets: int = _N_RESETS_FINE) -> ConstraintCheck:
-    """Check a loop against the paper's constraints, with refined margins.
-
-    PM >= 60 deg and GM >= 6 dB (:meth:`~resetlab.loop.ResetLoop.margins`, crossings
-    refined), ``max |S_er,1| <= 6 dB`` (the grid's peak refined by a bounded scalar
-    search), two predicted resets per period over 20-300 Hz (the pseudo-sensitivity
-    with :data:`N_HARMONICS` harmonics) and a stable base-linear closed loop. The
-    simulated resets are :func:`confirm_by_simulation`'s.
-
-    Parameters
-    ----------
-    loop : DualLoop
-        The loop (any :class:`~resetlab.loop.ResetLoop`).
-    n_margins : int
-        Points of the log grid over 10-5000 Hz (>= 100).
-    n_resets : int
-        Points of the log grid over 20-300 Hz for the reset count (>= 2).
-
-    Returns
-    -------
-    ConstraintCheck
-
-    Raises
-    ------
-    TypeError
-        If ``loop`` is not a DualLoop (or ResetLoop).
-    ValueError
-        If a grid size is out of range, or ``|L_1|`` does not cross 0 dB on the grid.
-
-    Examples
-    --------
-    >>> from resetlab.paper import paper_case
-    >>> from resetlab.paper.autodesign import check_constraints
-    >>> check_constraints(paper_case(7)).ok
-    True
-    >>> c = check_constraints(paper_case(4))
-    >>> c.violated, c.resets_max, round(c.f_multiple_resets_hz[1], 1)
-    (('resets',), 6, 59.6)
-    """
-    loop = _as_loop(loop)
-    w = hz_to_rad(np.geomspace(*_F_MARGINS_HZ, count(n_margins, "n_margins", 100)))
-    wr = hz_to_rad(np.geomspace(*RESETS_BAND_HZ, count(n_resets, "n_resets", 2)))
-    m = loop.margins(w)
-    s, ws = _refined_s_peak(loop, w)
-    n_r = _resets(loop, wr) if loop.reset is not None else np.full(wr.size, 2)
-    multi = rad_to_hz(wr[n_r > 2])
-    try:
-        loop.check_stable()
-        stable = True
-    except UnstableLoopError:
-        stable = False
-    slack = {"pm": float(rad_to_deg(m.phase_margin) - PM_MIN_DEG),
-             "gm": float(mag_to_db(m.gain_margin) - GM_MIN_DB),
-             "s_peak": float(S_PEAK_MAX_DB - mag_to_db(s)), "resets": float(2 - n_r.max())}
-    violated = tuple(k for k, v in slack.items() if v < 0) + (() if stable else ("stability",))
-    binding = tuple(k for k, tol in _BINDING.items() if 0 <= slack[k] < tol)
-    return ConstraintCheck(float(rad_to_hz(m.omega_b)), float(rad_to_deg(m.phase_margin)),
-                           float(mag_to_db(m.gain_margin)), float(mag_to_db(s)),
-                           float(rad_to_hz(ws)), int(n_r.max()),
-                           (float(multi.min()), float(multi.max())) if multi.size else (),
-                           stable, slack, violated, binding)
+    return _Objective(plant_or_stage(plant), n_m, n_r, n_s).evaluate_parameters(p, k)
 
 
 def _largest_gain(ok: Callable[[float], bool], c: float, step: float, rtol: float,
@@ -1065,90 +624,16 @@ def _refined_gain(plant, p: dict[str, float], k_search: float) -> float:
     near a sharp mode and miss the |S| peak between samples, so the gain is then lowered
     (2 % steps, then bisection to 1e-7) until the refined values meet their bounds.
     """
-    w = _fine_grid()
-    c, _ = _gain(w, _loop(plant, p, 1.0).open_loop(w, 1))
+    w = fine_grid()
+    c, _ = _gain(w, design_loop(plant, p, 1.0).open_loop(w, 1))
 
     def ok(gain: float) -> bool:
-        loop = _loop(plant, p, gain)
+        loop = design_loop(plant, p, gain)
         m = loop.margins(w)
-        return (m.phase_margin >= _PM_MIN and m.gain_margin >= _GM_MIN
-                and _refined_s_peak(loop, w)[0] <= _S_MAX)
+        return (m.phase_margin >= PM_MIN and m.gain_margin >= GM_MIN
+                and refined_s_peak(loop, w)[0] <= S_PEAK_MAX)
 
     return _largest_gain(ok, c if c > 0 else k_search, 0.02, 1e-7, f"refined margins of {p!r}")
-
-
-# -- simulation -----------------------------------------------------------------------------------
-def _measured_margins(loop: ResetLoop, dt: float) -> tuple[float, float, float, float]:
-    """omega_b [Hz], PM [deg], GM [dB] and |S| peak [dB] of the sampled loop, from sine
-    responses near the predicted crossings and |S| peak."""
-    w = _fine_grid()
-    pred = loop.margins(w)
-    _, ws = _refined_s_peak(loop, w)
-    near = [np.geomspace(c / 1.04, c * 1.04, 9) for c in (pred.omega_b, pred.omega_pc, ws)
-            if np.isfinite(c)]
-    bridge = ([np.geomspace(pred.omega_b * 1.05, pred.omega_pc / 1.05, 12)]
-              if np.isfinite(pred.omega_pc) else [])
-    (m,) = measure_responses(loop, np.concatenate(near + bridge), dt=dt, settle=0.15)
-    ch = loop_margins(m.omega, m.L)
-    near_s = np.abs(np.log(m.omega / ws)) <= math.log(1.05)
-    return (float(rad_to_hz(ch.omega_b)), float(rad_to_deg(ch.phase_margin)),
-            float(mag_to_db(ch.gain_margin)), float(mag_to_db(np.abs(m.S[near_s]).max())))
-
-
-def confirm_by_simulation(loop: DualLoop, *, n_frequencies: int = _N_CONFIRM_FREQUENCIES,
-                          dt: float = SAMPLE_TIME, margins: bool = True) -> SimulationCheck:
-    """The virtual experiment on a design: resets per period over 20-300 Hz, and its margins.
-
-    The loop is discretised at ``dt`` (:mod:`resetlab.sim`) and driven by sines at
-    ``n_frequencies`` log-spaced frequencies over 20-300 Hz (the multiple_reset
-    notebook's measurement: 0.15 s of transient, then whole periods); the resets per
-    period are counted there. With ``margins``, the first harmonics are also measured
-    around the predicted crossover, phase crossover and |S| peak (nine points within
-    +-4 % of each, and twelve between the first two), and omega_b, PM and GM read off
-    them (:func:`resetlab.margins.loop_margins` on the measured ``L = Y_1/E_1``; the GM
-    is the one at the predicted critical phase crossover).
-
-    Parameters
-    ----------
-    loop : DualLoop
-        The loop (continuous: discretised here).
-    n_frequencies : int
-        Measurement frequencies over 20-300 Hz (>= 2).
-    dt : float
-        Sample time [s], > 0 (the paper's FPGA: 30 us).
-    margins : bool
-        Also measure omega_b, PM, GM and the |S| peak (nan otherwise).
-
-    Returns
-    -------
-    SimulationCheck
-
-    Raises
-    ------
-    TypeError
-        If ``loop`` is not a DualLoop (or ResetLoop).
-    ValueError
-        If ``n_frequencies`` or ``dt`` is out of range.
-    resetlab.sim.SimulationDivergedError
-        If a run diverges.
-
-    Examples
-    --------
-    >>> from resetlab.paper import paper_case
-    >>> from resetlab.paper.autodesign import confirm_by_simulation
-    >>> s = confirm_by_simulation(paper_case(7), n_frequencies=8, margins=False)
-    >>> s.two_resets, s.resets_per_period.tolist()
-    (True, [2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0])
-    """
-    loop = _as_loop(loop)
-    n = count(n_frequencies, "n_frequencies", 2)
-    dt = positive_scalar(dt, "dt", unit="s")
-    (band,) = measure_responses(loop, hz_to_rad(np.geomspace(*RESETS_BAND_HZ, n)), dt=dt,
-                                settle=0.15)
-    nr = band.resets_per_period
-    measured = _measured_margins(loop, dt) if margins else (math.nan,) * 4
-    return SimulationCheck(rad_to_hz(band.omega), nr, bool(np.all(np.abs(nr - 2.0) < 1e-9)),
-                           *measured, dt)
 
 
 def _measured_gain(plant, p: dict[str, float], k_p: float) -> float:
@@ -1156,7 +641,7 @@ def _measured_gain(plant, p: dict[str, float], k_p: float) -> float:
     (2 % steps down, then bisection to 0.1 %)."""
 
     def ok(gain: float) -> bool:
-        _, pm, gm, s = _measured_margins(_loop(plant, p, gain), SAMPLE_TIME)
+        _, pm, gm, s = measured_margins(design_loop(plant, p, gain), SAMPLE_TIME)
         return pm >= PM_MIN_DEG and gm >= GM_MIN_DB and s <= S_PEAK_MAX_DB
 
     return _largest_gain(ok, k_p, 0.02, 1e-3, f"measured margins of {p!r}")
@@ -1205,12 +690,12 @@ def _candidate(plant, e: Evaluation, confirm: str) -> Candidate:
     p = dict(e.parameters)
     k_pred = _refined_gain(plant, p, e.k_p)
     k_p = k_pred
-    loop = _loop(plant, p, k_p)
+    loop = design_loop(plant, p, k_p)
     check = check_constraints(loop)
     sim = confirm_by_simulation(loop) if check.ok else None
     if confirm == "margins" and sim is not None and sim.two_resets and not sim.margins_ok:
         k_p = _measured_gain(plant, p, k_p)
-        loop = _loop(plant, p, k_p)
+        loop = design_loop(plant, p, k_p)
         check = check_constraints(loop)
         sim = confirm_by_simulation(loop) if check.ok else None
     return Candidate(p, k_p, loop, check, sim, float(e.omega_b_hz), k_pred)
@@ -1263,7 +748,7 @@ def _local_scan(objective: _Objective, p: dict[str, float]) -> dict:
     e0 = objective.evaluate_parameters(p)
     u0 = _unit(p)
     found: dict[str, tuple[float, str, float]] = {}
-    for i, name in enumerate(_NAMES):
+    for i, name in enumerate(PARAMETER_NAMES):
         lo, hi = (_to_x(name, b) for b in SEARCH_SPACE[name][:2])
         for step in _SCAN_STEPS:
             u = min(1.0, max(0.0, u0[i] + step))
@@ -1396,7 +881,7 @@ def design_case8(plant=None, *, budget: str = "full", seed: int = 0, map: Callab
     _check_call(budget, seed, map, confirm)
     b = BUDGETS[budget]
     t0 = time.perf_counter()
-    plant = _plant(plant)
+    plant = plant_or_stage(plant)
     objective = _Objective(plant, b["n_margins"], b["n_resets"], b["n_simulated"])
     recorder = _Recorder(objective, map)
     best_cost: list[float] = []
@@ -1436,8 +921,8 @@ def _auto_design(c: Candidate, others: tuple[Candidate, ...], history: Optimisat
         binding += (min(slack, key=slack.get),)
     binding += tuple(sorted(k for k in scan if k != "feasible"))
     u = _unit(p)
-    at_bounds = tuple(n for n, v in zip(_NAMES, u, strict=True) if v < 0.005 or v > 0.995)
-    margins = c.loop.margins(_fine_grid())
+    at_bounds = tuple(n for n, v in zip(PARAMETER_NAMES, u, strict=True) if v < 0.005 or v > 0.995)
+    margins = c.loop.margins(fine_grid())
     text = (f"Designed by resetlab.paper.autodesign.design_case8: omega_b "
             f"{rad_to_hz(margins.omega_b):.1f} Hz predicted under PM >= 60 deg, GM >= 6 dB, "
             f"peak |S_er,1| <= 6 dB and two resets per period over 20-300 Hz.")
@@ -1458,7 +943,7 @@ def case7_constrained(plant=None, *, budget: str = "full", map: Callable = map
     The same freedom as the paper's tuning (``k_p`` the largest admissible gain, ``N_1``
     in tune_case's box), the CgLp and shaping filter of Case 7 kept: the compass search of
     :func:`design_case8`'s polish over the notch from Table V, on the budget's grids, then
-    the gain refined (:func:`resetlab.paper.autodesign.check_constraints`' grids).
+    the gain refined (:func:`resetlab.paper.constraints.check_constraints`' grids).
 
     Parameters
     ----------
@@ -1481,11 +966,11 @@ def case7_constrained(plant=None, *, budget: str = "full", map: Callable = map
         If ``plant``, ``budget`` or ``map`` is not valid.
     """
     _check_budget_map(budget, map)
-    plant = _plant(plant)
+    plant = plant_or_stage(plant)
     p7 = case7_parameters()
     b = BUDGETS[budget]
-    obj = _Objective(plant, b["n_margins"], b["n_resets"], b["n_simulated"], free=_NOTCH,
-                     fixed=p7)
+    obj = _Objective(plant, b["n_margins"], b["n_resets"], b["n_simulated"],
+                     free=NOTCH_1_PARAMETERS, fixed=p7)
     x, _ = _compass(obj, _Recorder(obj, map), obj.coordinates(p7), b["constrained_evaluations"])
     p = obj.parameters(x)
     return p, _refined_gain(plant, p, 1.0)
@@ -1523,23 +1008,23 @@ def case7_baselines(plant=None, *, simulate: bool = True,
     TypeError
         If ``plant`` is not a plant.
     """
-    plant = _plant(plant)
+    plant = plant_or_stage(plant)
     p7 = case7_parameters()
     out: dict[str, Baseline] = {}
 
     def add(name: str, text: str, p: dict, k_p: float) -> None:
-        loop = _loop(plant, p, k_p)
+        loop = design_loop(plant, p, k_p)
         out[name] = Baseline(name, text, p, k_p, loop, check_constraints(loop),
                              confirm_by_simulation(loop) if simulate else None)
 
-    add("table_v", "the paper's Case 7: Tables II, IV and V", p7, _case7().tracking.k_p)
+    add("table_v", "the paper's Case 7: Tables II, IV and V", p7, paper_spec(7).tracking.k_p)
     tuned = tune_case(7, plant, hz_to_rad(np.geomspace(10.0, 5000.0, 1500)))
     n1 = tuned.tracking.notches[0]
     add("tuned", "tune_case(7): k_p and N_1 at PM >= 60 deg, GM >= 6 dB (|S| not bounded)",
         p7 | {"f_N1_hz": n1.f_hz, "Q_11": n1.q_num, "Q_12": n1.q_den}, tuned.tracking.k_p)
     p, k_p = case7_constrained(plant) if constrained is None else constrained
     add("constrained", "k_p and N_1 under all of design_case8's constraints (CgLp and "
-        "shaping filter of Case 7)", _check_parameters(p), positive_scalar(k_p, "k_p", unit="1"))
+        "shaping filter of Case 7)", check_parameters(p), positive_scalar(k_p, "k_p", unit="1"))
     return out
 
 

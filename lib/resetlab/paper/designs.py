@@ -37,14 +37,8 @@ from pathlib import Path
 from .._files import write_text
 from .._validate import describe
 from ..sweep import executor
-from .autodesign import (
-    BUDGETS,
-    SEARCH_SPACE,
-    AutoDesign,
-    case7_constrained,
-    design_case8,
-    design_spec,
-)
+from .autodesign import BUDGETS, AutoDesign, case7_constrained, design_case8
+from .design_space import SEARCH_SPACE, design_spec
 from .results import find_root
 from .spec import ControllerSpec, load_spec, spec_to_json
 

@@ -79,8 +79,8 @@ from ..sim import DiscreteLoop, discretise
 from ..sweep import plant_grid
 from ..units import mag_to_db, rad_to_deg, rad_to_hz
 from ._formats import format_card_value
-from .autodesign import GM_MIN_DB, PM_MIN_DEG, S_PEAK_MAX_DB
 from .cases import SAMPLE_TIME, paper_case, paper_spec
+from .constraints import GM_MIN_DB, PM_MIN_DEG, S_PEAK_MAX_DB
 from .measures import (
     BAND_HZ,
     N_HARMONICS,

@@ -145,27 +145,42 @@ from __future__ import annotations
 
 import difflib
 import json
-import math
 import numbers
 import os
 from collections.abc import Mapping, Sequence
-from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from pathlib import Path
-from typing import Any
 
 import control as ct
 import numpy as np
 
 from .._files import write_text
-from .._validate import describe
 from ..cglp import CgLp, cglp_omega_r, design_cglp
 from ..hosidf import hosidf
 from ..loop import DualLoop, UnstableLoopError
 from ..lti import evaluate, lowpass, notch, nrc, nrc_gain, pi_controller, shaping_filter
 from ..reset import ResetElement
 from ..units import deg_to_rad, hz_to_rad, rad_to_deg
+from ._spec_fields import (
+    FieldError,
+    SpecError,
+    SpecTypeError,
+    at_field,
+    check_above,
+    check_instance,
+    check_integer,
+    check_list,
+    check_matrix,
+    check_number,
+    check_positive,
+    check_string,
+    check_vector,
+    join_path,
+    plain,
+    set_fields,
+    show,
+)
 from .stage import load_stage
 
 __all__ = [
@@ -194,180 +209,6 @@ SCHEMA = "resetlab.controller/1"
 SPECS_RESOURCE = "data/specs"
 
 
-# -- errors -----------------------------------------------------------------------------------
-def _join(prefix: str, path: str) -> str:
-    """``prefix`` and a path below it: ``a`` + ``b.c`` -> ``a.b.c``; ``a`` + ``[1]`` -> ``a[1]``."""
-    if not prefix or not path:
-        return prefix or path
-    return prefix + path if path.startswith("[") else f"{prefix}.{path}"
-
-
-class _FieldError(Exception):
-    """What both spec errors carry: the field's path, the reason and the spec's source."""
-
-    def __init__(self, field: str, reason: str, source: str = "") -> None:
-        self.field, self.reason, self.source = field, reason, source
-        where = ": ".join(p for p in (source, field) if p)
-        super().__init__(f"{where}: {reason}" if where else reason)
-
-    def __reduce__(self):
-        return type(self), (self.field, self.reason, self.source)
-
-    def _moved(self, prefix: str = "", source: str | None = None):
-        """The same error, its field below ``prefix`` (and from ``source``)."""
-        return type(self)(_join(prefix, self.field), self.reason,
-                          self.source if source is None else source)
-
-
-class SpecError(_FieldError, ValueError):
-    """A controller spec with a missing, unknown or out-of-range field (a ``ValueError``).
-
-    Parameters
-    ----------
-    field : str
-        Path of the field, e.g. ``"tracking.notches[1].q_num"`` (empty: the whole spec).
-    reason : str
-        What is wrong and what is allowed.
-    source : str
-        Where the spec comes from (a path), or empty.
-
-    Attributes
-    ----------
-    field, reason, source : str
-        As given; the message is ``"source: field: reason"``.
-
-    Examples
-    --------
-    >>> from resetlab.paper.spec import SpecError
-    >>> str(SpecError("tracking.k_p", "must be finite; got nan", "mine.json"))
-    'mine.json: tracking.k_p: must be finite; got nan'
-    """
-
-
-class SpecTypeError(_FieldError, TypeError):
-    """A controller spec with a value of the wrong type (a ``TypeError``); as :class:`SpecError`.
-
-    Parameters
-    ----------
-    field : str
-        Path of the field.
-    reason : str
-        What is wrong and what is allowed.
-    source : str
-        Where the spec comes from, or empty.
-
-    Examples
-    --------
-    >>> from resetlab.paper.spec import SpecTypeError
-    >>> str(SpecTypeError("reset.gamma", "must be a number; got '0'"))
-    "reset.gamma: must be a number; got '0'"
-    """
-
-
-@contextmanager
-def _at(prefix: str):
-    """Errors raised inside name their field below ``prefix``."""
-    try:
-        yield
-    except _FieldError as exc:
-        raise exc._moved(prefix) from None
-
-
-# -- values -----------------------------------------------------------------------------------
-def _show(value: object) -> str:
-    """A value as its JSON reader would recognise it (null, true, false) or its repr."""
-    if value is None or isinstance(value, bool):
-        return {None: "null", True: "true", False: "false"}[value]
-    return describe(value)
-
-
-def _number(value: object, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise SpecTypeError(name, f"must be a number; got {_show(value)}")
-    out = float(value)
-    if not math.isfinite(out):
-        raise SpecError(name, f"must be finite; got {out!r}")
-    return out
-
-
-def _positive(value: object, name: str, unit: str) -> float:
-    out = _number(value, name)
-    if out <= 0:
-        raise SpecError(name, f"must be > 0 [{unit}]; got {out!r}")
-    return out
-
-
-def _above(value: object, name: str, low: float, low_name: str, unit: str) -> float:
-    out = _positive(value, name, unit)
-    if out <= low:
-        raise SpecError(name, f"must be > {low_name} = {low!r} [{unit}]; got {out!r}")
-    return out
-
-
-def _integer(value: object, name: str, low: int, high: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise SpecTypeError(name, f"must be an integer {low}..{high}; got {_show(value)}")
-    if not low <= int(value) <= high:
-        raise SpecError(name, f"must be an integer {low}..{high}; got {int(value)!r}")
-    return int(value)
-
-
-def _string(value: object, name: str, nonempty: bool = False) -> str:
-    if not isinstance(value, str):
-        raise SpecTypeError(name, f"must be a string; got {_show(value)}")
-    if nonempty and not value.strip():
-        raise SpecError(name, "must be a non-empty string; got ''")
-    return value
-
-
-def _list(value: object, name: str, what: str) -> Sequence:
-    if isinstance(value, str | bytes) or not isinstance(value, Sequence):
-        raise SpecTypeError(name, f"must be a list of {what}; got {_show(value)}")
-    return value
-
-
-def _vector(value: object, name: str, size: int | None = None) -> tuple[float, ...]:
-    out = tuple(_number(v, f"{name}[{i}]") for i, v in enumerate(_list(value, name, "numbers")))
-    if size is not None and len(out) != size:
-        raise SpecError(name, f"must hold {size} numbers (one per state of A_R); got {len(out)}")
-    return out
-
-
-def _matrix(value: object, name: str, size: int | None = None) -> tuple[tuple[float, ...], ...]:
-    rows = tuple(_vector(r, f"{name}[{i}]")
-                 for i, r in enumerate(_list(value, name, "rows (lists of numbers)")))
-    n = len(rows) if size is None else size
-    if n == 0 or len(rows) != n or any(len(r) != n for r in rows):
-        shape = f"rows of lengths {[len(r) for r in rows]}"
-        want = "square, n x n with n >= 1" if size is None else f"{n} x {n} to match A_R"
-        raise SpecError(name, f"must be {want}; got {shape}")
-    return rows
-
-
-def _instance(value: object, name: str, kinds: tuple, allow_none: bool) -> Any:
-    if value is None and allow_none:
-        return None
-    if not isinstance(value, kinds):
-        allowed = " or ".join([k.__name__ for k in kinds] + (["None"] if allow_none else []))
-        raise SpecTypeError(name, f"must be {allowed}; got {type(value).__name__} "
-                                  f"(JSON data goes through load_spec)")
-    return value
-
-
-def _set(obj: object, **values: object) -> None:
-    for key, value in values.items():
-        object.__setattr__(obj, key, value)
-
-
-def _plain(value: object) -> object:
-    """Dataclass values as JSON data: tuples as lists, blocks as their objects."""
-    if isinstance(value, tuple):
-        return [_plain(v) for v in value]
-    if hasattr(value, "to_dict"):
-        return value.to_dict()
-    return value
-
-
 class _Block:
     """What every block has: its JSON ``type``, its fields (JSON key, attribute) and ``to_dict``."""
 
@@ -384,7 +225,7 @@ class _Block:
             ``type`` first (for typed blocks), then the fields in schema order.
         """
         head = {} if self._TYPE is None else {"type": self._TYPE}
-        return head | {key: _plain(getattr(self, attr)) for key, attr in self._FIELDS}
+        return head | {key: plain(getattr(self, attr)) for key, attr in self._FIELDS}
 
 
 # -- blocks -----------------------------------------------------------------------------------
@@ -421,8 +262,8 @@ class NrcDamping(_Block):
     _FIELDS = (("gamma", "gamma"), ("f_a_hz", "f_a_hz"))
 
     def __post_init__(self) -> None:
-        _set(self, gamma=_positive(self.gamma, "gamma", "-"),
-             f_a_hz=_positive(self.f_a_hz, "f_a_hz", "Hz"))
+        set_fields(self, gamma=check_positive(self.gamma, "gamma", "-"),
+                   f_a_hz=check_positive(self.f_a_hz, "f_a_hz", "Hz"))
 
     def build(self, plant: object) -> ct.TransferFunction:
         """The NRC for ``plant`` (its gain from the plant's DC gain).
@@ -483,7 +324,7 @@ class TfBlock(_Block):
     _FIELDS = (("num", "num"), ("den", "den"))
 
     def __post_init__(self) -> None:
-        num, den = _vector(self.num, "num"), _vector(self.den, "den")
+        num, den = check_vector(self.num, "num"), check_vector(self.den, "den")
         if not num:
             raise SpecError("num", "must hold at least one coefficient; got []")
         if not den or den[0] == 0:
@@ -493,7 +334,7 @@ class TfBlock(_Block):
         if degree > len(den) - 1:
             raise SpecError("num", f"has degree {degree} above den's {len(den) - 1}: the "
                                    f"block must be proper (deg num <= deg den)")
-        _set(self, num=num, den=den)
+        set_fields(self, num=num, den=den)
 
     def build(self) -> ct.TransferFunction:
         """The transfer function.
@@ -543,9 +384,9 @@ class NotchBlock(_Block):
     _FIELDS = (("f_hz", "f_hz"), ("q_num", "q_num"), ("q_den", "q_den"))
 
     def __post_init__(self) -> None:
-        _set(self, f_hz=_positive(self.f_hz, "f_hz", "Hz"),
-             q_num=_positive(self.q_num, "q_num", "-"),
-             q_den=_positive(self.q_den, "q_den", "-"))
+        set_fields(self, f_hz=check_positive(self.f_hz, "f_hz", "Hz"),
+                   q_num=check_positive(self.q_num, "q_num", "-"),
+                   q_den=check_positive(self.q_den, "q_den", "-"))
 
     def build(self) -> ct.TransferFunction:
         """The notch filter (:func:`resetlab.lti.notch`).
@@ -597,14 +438,14 @@ class TrackingBlock(_Block):
                ("f_lpf_hz", "f_lpf_hz"))
 
     def __post_init__(self) -> None:
-        k_p = _number(self.k_p, "k_p")
+        k_p = check_number(self.k_p, "k_p")
         if k_p == 0:
             raise SpecError("k_p", "must be non-zero; got 0.0")
-        f_i = _positive(self.f_i_hz, "f_i_hz", "Hz")
-        notches = tuple(_instance(n, f"notches[{i}]", (NotchBlock,), False)
-                        for i, n in enumerate(_list(self.notches, "notches", "notches")))
-        _set(self, k_p=k_p, f_i_hz=f_i, notches=notches,
-             f_lpf_hz=_positive(self.f_lpf_hz, "f_lpf_hz", "Hz"))
+        f_i = check_positive(self.f_i_hz, "f_i_hz", "Hz")
+        notches = tuple(check_instance(n, f"notches[{i}]", (NotchBlock,), False)
+                        for i, n in enumerate(check_list(self.notches, "notches", "notches")))
+        set_fields(self, k_p=k_p, f_i_hz=f_i, notches=notches,
+                   f_lpf_hz=check_positive(self.f_lpf_hz, "f_lpf_hz", "Hz"))
 
     def build(self) -> ct.TransferFunction:
         """``C_t(s)``.
@@ -654,7 +495,7 @@ class TrackingBlock(_Block):
 
 
 def _cglp_gamma(value: object) -> float:
-    g = _number(value, "gamma")
+    g = check_number(value, "gamma")
     if not -1.0 < g <= 1.0:
         raise SpecError("gamma", f"must be in (-1, 1] for a CgLp (|gamma| <= 1; -1 has no CgLp: "
                                  f"omega_r = 0 there, Eq. 21); got {g!r}")
@@ -694,9 +535,9 @@ class CgLpCorners(_Block):
     _FIELDS = (("f_l_hz", "f_l_hz"), ("f_f_hz", "f_f_hz"), ("gamma", "gamma"))
 
     def __post_init__(self) -> None:
-        f_l = _positive(self.f_l_hz, "f_l_hz", "Hz")
-        _set(self, f_l_hz=f_l, f_f_hz=_above(self.f_f_hz, "f_f_hz", f_l, "f_l_hz", "Hz"),
-             gamma=_cglp_gamma(self.gamma))
+        f_l = check_positive(self.f_l_hz, "f_l_hz", "Hz")
+        set_fields(self, f_l_hz=f_l, f_f_hz=check_above(self.f_f_hz, "f_f_hz", f_l, "f_l_hz", "Hz"),
+                   gamma=_cglp_gamma(self.gamma))
 
     def build(self) -> CgLp:
         """The CgLp (:meth:`resetlab.CgLp.from_corners`).
@@ -771,9 +612,11 @@ class CgLpPhaseLead(_Block):
                ("f_l_hz", "f_l_hz"), ("gamma", "gamma"))
 
     def __post_init__(self) -> None:
-        _set(self, phase_lead_deg=_positive(self.phase_lead_deg, "phase_lead_deg", "deg"),
-             f_c_hz=_positive(self.f_c_hz, "f_c_hz", "Hz"),
-             f_l_hz=_positive(self.f_l_hz, "f_l_hz", "Hz"), gamma=_cglp_gamma(self.gamma))
+        set_fields(self,
+                   phase_lead_deg=check_positive(self.phase_lead_deg, "phase_lead_deg", "deg"),
+                   f_c_hz=check_positive(self.f_c_hz, "f_c_hz", "Hz"),
+                   f_l_hz=check_positive(self.f_l_hz, "f_l_hz", "Hz"),
+                   gamma=_cglp_gamma(self.gamma))
         try:
             _reset_of(self)
         except ValueError:
@@ -844,9 +687,9 @@ class ResetMatrices(_Block):
     _OPTIONAL = ("linear_part",)
 
     def __post_init__(self) -> None:
-        a = _matrix(self.A_R, "A_R")
+        a = check_matrix(self.A_R, "A_R")
         n = len(a)
-        rho = _matrix(self.A_rho, "A_rho", n)
+        rho = check_matrix(self.A_rho, "A_rho", n)
         for i in range(n):
             for j in range(n):
                 if i != j and rho[i][j] != 0:
@@ -855,9 +698,10 @@ class ResetMatrices(_Block):
             if abs(rho[i][i]) > 1:
                 raise SpecError(f"A_rho[{i}][{i}]", f"must satisfy |gamma| <= 1; "
                                                     f"got {rho[i][i]!r}")
-        _set(self, A_R=a, B_R=_vector(self.B_R, "B_R", n), C_R=_vector(self.C_R, "C_R", n),
-             D_R=_number(self.D_R, "D_R"), A_rho=rho,
-             linear_part=_instance(self.linear_part, "linear_part", (TfBlock,), True))
+        set_fields(self, A_R=a, B_R=check_vector(self.B_R, "B_R", n),
+                   C_R=check_vector(self.C_R, "C_R", n), D_R=check_number(self.D_R, "D_R"),
+                   A_rho=rho,
+                   linear_part=check_instance(self.linear_part, "linear_part", (TfBlock,), True))
 
     def build(self) -> ResetElement:
         """The reset element.
@@ -910,10 +754,10 @@ class PaperShaping(_Block):
                ("fit_order", "fit_order"))
 
     def __post_init__(self) -> None:
-        f_l = _positive(self.f_L_hz, "f_L_hz", "Hz")
-        _set(self, f_L_hz=f_l, f_H_hz=_above(self.f_H_hz, "f_H_hz", f_l, "f_L_hz", "Hz"),
-             lam=_number(self.lam, "lambda"), Q=_positive(self.Q, "Q", "-"),
-             fit_order=_integer(self.fit_order, "fit_order", 1, 8))
+        f_l = check_positive(self.f_L_hz, "f_L_hz", "Hz")
+        set_fields(self, f_L_hz=f_l, f_H_hz=check_above(self.f_H_hz, "f_H_hz", f_l, "f_L_hz", "Hz"),
+                   lam=check_number(self.lam, "lambda"), Q=check_positive(self.Q, "Q", "-"),
+                   fit_order=check_integer(self.fit_order, "fit_order", 1, 8))
 
     def build(self, reset_bl: ct.LTI) -> ct.TransferFunction:
         """The shaping filter for the base-linear reset element ``reset_bl``.
@@ -1004,13 +848,13 @@ class ControllerSpec(_Block):
     _OPTIONAL = ("description",)
 
     def __post_init__(self) -> None:
-        _string(self.name, "name", nonempty=True)
-        _string(self.description, "description")
-        _string(self.source, "source")
-        _instance(self.damping, "damping", (NrcDamping, TfBlock), True)
-        _instance(self.tracking, "tracking", (TrackingBlock,), False)
-        _instance(self.reset, "reset", (CgLpCorners, CgLpPhaseLead, ResetMatrices), True)
-        _instance(self.shaping, "shaping", (PaperShaping, TfBlock), True)
+        check_string(self.name, "name", nonempty=True)
+        check_string(self.description, "description")
+        check_string(self.source, "source")
+        check_instance(self.damping, "damping", (NrcDamping, TfBlock), True)
+        check_instance(self.tracking, "tracking", (TrackingBlock,), False)
+        check_instance(self.reset, "reset", (CgLpCorners, CgLpPhaseLead, ResetMatrices), True)
+        check_instance(self.shaping, "shaping", (PaperShaping, TfBlock), True)
         if self.shaping is not None and self.reset is None:
             raise SpecError("shaping", "needs a reset element (reset is null): a shaping filter "
                                        "shapes the reset trigger; use null for a linear loop")
@@ -1076,7 +920,7 @@ class ControllerSpec(_Block):
             try:
                 damping = self.damping.build(plant)
             except SpecError as exc:
-                raise exc._moved("damping", self.source) from None
+                raise exc.moved("damping", self.source) from None
         else:
             damping = None if self.damping is None else self.damping.build()
         return {"damping": damping, "tracking": c_t, "reset": element, "shaping": shaping}
@@ -1156,17 +1000,17 @@ def _object(data: object, path: str, required: Sequence[str], optional: Sequence
             ) -> Mapping:
     """``data`` as an object with exactly the ``required`` fields and some ``optional`` ones."""
     if not isinstance(data, Mapping):
-        raise SpecTypeError(path, f"must be an object {{...}}; got {_show(data)}")
+        raise SpecTypeError(path, f"must be an object {{...}}; got {show(data)}")
     allowed = (*required, *optional)
     where = path or "a controller spec"
     for key in data:
         if key not in allowed:
             key = str(key)
-            raise SpecError(_join(path, key), f"unknown field{_hint(key, allowed)}; allowed in "
+            raise SpecError(join_path(path, key), f"unknown field{_hint(key, allowed)}; allowed in "
                                               f"{where}: {', '.join(allowed)}")
     for key in required:
         if key not in data:
-            raise SpecError(_join(path, key), f"missing (required in {where}: "
+            raise SpecError(join_path(path, key), f"missing (required in {where}: "
                                               f"{', '.join(required)})")
     return data
 
@@ -1174,16 +1018,16 @@ def _object(data: object, path: str, required: Sequence[str], optional: Sequence
 def _kind(data: object, path: str, kinds: Sequence[str]) -> str:
     if not isinstance(data, Mapping):
         raise SpecTypeError(path, f"must be an object {{\"type\": ...}} or null; "
-                                  f"got {_show(data)}")
+                                  f"got {show(data)}")
     if "type" not in data:
-        raise SpecError(_join(path, "type"), f"missing (one of {', '.join(map(repr, kinds))})")
+        raise SpecError(join_path(path, "type"), f"missing (one of {', '.join(map(repr, kinds))})")
     kind = data["type"]
     allowed = ", ".join(map(repr, kinds))
     if not isinstance(kind, str):
-        raise SpecTypeError(_join(path, "type"), f"must be a string, one of {allowed}; "
-                                                 f"got {_show(kind)}")
+        raise SpecTypeError(join_path(path, "type"), f"must be a string, one of {allowed}; "
+                                                 f"got {show(kind)}")
     if kind not in kinds:
-        raise SpecError(_join(path, "type"), f"must be one of {allowed}; got {kind!r}")
+        raise SpecError(join_path(path, "type"), f"must be one of {allowed}; got {kind!r}")
     return kind
 
 
@@ -1197,8 +1041,8 @@ def _parse(cls: type, data: object, path: str, **nested) -> _Block:
     for key, attr in cls._FIELDS:
         if key in data:
             value = data[key]
-            kwargs[attr] = nested[key](value, _join(path, key)) if key in nested else value
-    with _at(path):
+            kwargs[attr] = nested[key](value, join_path(path, key)) if key in nested else value
+    with at_field(path):
         return cls(**kwargs)
 
 
@@ -1210,7 +1054,7 @@ def _tf_or_null(data: object, path: str) -> TfBlock | None:
 
 
 def _notches(data: object, path: str) -> tuple[NotchBlock, ...]:
-    items = _list(data, path, 'notch objects {"f_hz", "q_num", "q_den"}')
+    items = check_list(data, path, 'notch objects {"f_hz", "q_num", "q_den"}')
     return tuple(_parse(NotchBlock, n, f"{path}[{i}]") for i, n in enumerate(items))
 
 
@@ -1257,12 +1101,12 @@ def _tracking(data: object, path: str) -> TrackingBlock:
 def _spec_from_data(data: object, source: str) -> ControllerSpec:
     if not isinstance(data, Mapping):
         raise SpecTypeError("", f"a controller spec must be a JSON object {{...}}; "
-                                f"got {_show(data)}")
+                                f"got {show(data)}")
     if "schema" not in data:
         raise SpecError("schema", f"missing: a controller spec starts with "
                                   f"\"schema\": \"{SCHEMA}\"")
     if data["schema"] != SCHEMA:
-        raise SpecError("schema", f"unknown schema version {_show(data['schema'])}; this "
+        raise SpecError("schema", f"unknown schema version {show(data['schema'])}; this "
                                   f"resetlab reads {SCHEMA!r}")
     keys = [k for k, _ in ControllerSpec._FIELDS]
     _object(data, "", ["schema", *(k for k in keys if k != "description")], ["description"])
@@ -1320,8 +1164,8 @@ def spec_from_json(text: str, source: str = "") -> ControllerSpec:
         except json.JSONDecodeError as exc:
             raise SpecError("", f"not valid JSON ({exc})") from None
         return _spec_from_data(data, source)
-    except _FieldError as exc:
-        raise exc._moved(source=source) from None
+    except FieldError as exc:
+        raise exc.moved(source=source) from None
 
 
 def load_spec(source: str | os.PathLike | Mapping) -> ControllerSpec:
@@ -1377,8 +1221,8 @@ def load_spec(source: str | os.PathLike | Mapping) -> ControllerSpec:
     if isinstance(source, Mapping):
         try:
             return _spec_from_data(source, "")
-        except _FieldError as exc:
-            raise exc._moved() from None
+        except FieldError as exc:
+            raise exc.moved() from None
     if not isinstance(source, str | os.PathLike):
         raise TypeError(f"source must be a path (str or os.PathLike) or a mapping; "
                         f"got {type(source).__name__}")
