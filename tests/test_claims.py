@@ -11,9 +11,6 @@ from resetlab.margins import LoopMargins
 from resetlab.paper import claims, paper_case
 from resetlab.units import db_to_mag, deg_to_rad, hz_to_rad
 
-#: functions of claims.__all__ that return numbers, not a verdict
-HELPERS = {"phase_crossing", "phase_lead_peak"}
-
 OMEGA = np.geomspace(1.0, 100.0, 201)  # holds 10.0 exactly (index 100)
 
 
@@ -27,6 +24,8 @@ class _Element:
     def hosidf(self, omega, n=1, shaping=None):
         w = np.asarray(omega, dtype=float)
         return np.asarray(self._h[n, shaping is not None](w), dtype=complex) * np.ones(w.shape)
+
+    phase_lead_peak = rl.CgLp.phase_lead_peak  # the library's, on this element's hosidf
 
 
 def _hump(w, centre, width=0.15):
@@ -476,27 +475,13 @@ def test_claim_verdict(name, what, call, verdict):
 
 
 def test_every_claim_flips():
-    verdict_functions = set(claims.__all__) - HELPERS
+    verdict_functions = set(claims.__all__)
     covered = {}
     for name, _, _, v in TABLE:
         covered.setdefault(name, set()).add(v)
     assert set(covered) <= verdict_functions  # no stale names in the table
     missing = {n for n in verdict_functions if covered.get(n) != {0, 1}}
     assert not missing, f"claims without a case for both verdicts: {sorted(missing)}"
-
-
-def test_helpers_return_numbers():
-    # phase_crossing and phase_lead_peak locate the crossing and the peak of a real CgLp
-    cg = rl.design_cglp(deg_to_rad(15.0), hz_to_rad(316.2), hz_to_rad(205.548), 0.0)
-    w = hz_to_rad(np.geomspace(10.0, 5000.0, 2000))
-    x = claims.phase_crossing(cg, deg_to_rad(15.0), w)
-    # the design's closed form puts 15 deg at 316.2 Hz; the first crossing of 15 deg is there
-    # or below (the lead rises through 15 deg to its peak): Brent's refinement to 1e-9
-    assert np.angle(cg.hosidf(np.array([x]))[0]) == pytest.approx(deg_to_rad(15.0), abs=1e-9)
-    w_pk, ph_pk = claims.phase_lead_peak(cg, w)
-    assert w_pk > x and ph_pk > deg_to_rad(15.0)
-    with pytest.raises(ValueError, match="never reaches"):
-        claims.phase_crossing(cg, deg_to_rad(80.0), w)
 
 
 def test_base_linear_stability_claim_on_real_loops(stand_in_plant):

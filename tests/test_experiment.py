@@ -170,42 +170,6 @@ def test_rms_over_periods_of_known_signals():
         signals.rms_over_periods(np.vstack([s, s]), DT, w, 1)
 
 
-# -- calibration ---------------------------------------------------------------------------------
-def test_calibration_recovers_amplitude_and_noise_synthetic():
-    """A model with a cross term (RMS^2 = A^2 u^2 + s^2 v^2 + 2 A s c) is recovered exactly."""
-    def cell(u, v, c):
-        return lambda a, s: np.sqrt(a * a * u * u + s * s * v * v + 2 * a * s * c)
-
-    hi, lo = cell(0.25, 1.03, 0.004), cell(0.0006, 1.03, 0.0002)
-    a0, s0 = 0.13, 9.6e-4
-    cal = ex.calibrate_amplitude_noise(hi, lo, hi(a0, s0), lo(a0, s0), rtol=1e-10)
-    assert cal.amplitude == pytest.approx(a0, rel=1e-8)
-    assert cal.noise_std == pytest.approx(s0, rel=1e-8)
-    assert cal.iterations >= 1 and cal.relative_residual <= 1e-10
-    with pytest.raises(ValueError, match="no amplitude and noise level"):
-        # the noise cell asks for less than the noiseless error the amplitude cell implies
-        ex.calibrate_amplitude_noise(cell(0.25, 1.0, 0), cell(0.2, 1.0, 0), 0.03, 1e-4)
-    with pytest.raises(TypeError, match="callables"):
-        ex.calibrate_amplitude_noise(1.0, lo, 0.03, 1e-3)
-
-
-def test_calibration_recovers_a_simulated_linear_loop(loops):
-    """Case 1 tracking with a known amplitude and seeded noise: both come back."""
-    dl, seed = loops[1], 11
-
-    def cell(f_hz, periods):
-        w = hz_to_rad(f_hz)
-        return lambda a, s: ex.tracking_rms(dl, w, a, periods=periods, settle=0.1,
-                                            noise_std=s, seed=seed)
-
-    hi, lo = cell(100.0, 4), cell(2.0, 1)
-    a0, s0 = 0.12, 1.1e-3
-    cal = ex.calibrate_amplitude_noise(hi, lo, hi(a0, s0), lo(a0, s0), rtol=1e-9)
-    # linear loop, same draw every call: the system is exact up to the iteration's tolerance
-    assert cal.amplitude == pytest.approx(a0, rel=1e-6)
-    assert cal.noise_std == pytest.approx(s0, rel=1e-6)
-
-
 def test_tracking_run_is_a_triangle_from_rest(loops):
     w = hz_to_rad(50.0)
     res = ex.tracking_run(loops[1], w, 0.2, periods=2, settle=0.1)

@@ -6,7 +6,13 @@ import control as ct
 import numpy as np
 import pytest
 
-from resetlab.margins import bandwidth, crossover, loop_margins, max_admissible_gain
+from resetlab.margins import (
+    bandwidth,
+    crossover,
+    loop_margins,
+    max_admissible_gain,
+    max_gain_with_s_peak,
+)
 
 W = np.geomspace(1e-2, 1e2, 3200)  # four decades
 H = np.log(W[1] / W[0])  # its spacing in log omega
@@ -263,3 +269,23 @@ def test_bandwidth_refusals():
         bandwidth(W[W < 1], _fn(T))
     with pytest.raises(ValueError, match="T must have omega's"):
         loop_margins(W, _fn(ct.tf([2.0], [1, 0])), T(1j * W)[:-2])
+
+
+def test_max_gain_with_s_peak_is_the_largest_gain_within_every_bound():
+    """Checked by brute force: at the gain the sampled |S| peak is within its bound and PM, GM
+    within theirs; a relative 1e-6 more breaks the |S| bound (the one that stops it)."""
+    w = np.geomspace(0.01, 100.0, 2000)
+    L = ct.tf([1.0], [1.0, 1.0, 0.0])(1j * w)
+    pm, gm = np.deg2rad(45.0), 1.0
+    for s_max in (1.3, 1.5):
+        c, limit = max_gain_with_s_peak(w, L, pm, gm, s_max)
+        assert limit == "s_peak" and 0 < c < max_admissible_gain(w, L, pm, gm)
+        assert np.abs(1.0 / (1.0 + c * L)).max() <= s_max
+        assert np.abs(1.0 / (1.0 + c * (1 + 1e-6) * L)).max() > s_max
+        m = loop_margins(w, c * L)
+        assert m.phase_margin >= pm and m.gain_margin >= gm
+    # a loose |S| bound leaves the PM limit of max_admissible_gain, named
+    c, limit = max_gain_with_s_peak(w, L, pm, gm, 10.0)
+    assert (c, limit) == (max_admissible_gain(w, L, pm, gm), "pm")
+    # no admissible gain at all
+    assert max_gain_with_s_peak(w, L, np.deg2rad(95.0), gm, 1.5) == (0.0, "")

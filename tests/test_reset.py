@@ -104,3 +104,17 @@ def test_gain_variation_is_small(table_ii_case):
     _, cg = table_ii_case
     g = mag_to_db(cg.hosidf(hz_to_rad(np.geomspace(1, 1e4, 300))))
     assert g.min() > -3 and g.max() < 4
+
+
+def test_phase_crossing_and_lead_peak_of_a_cglp():
+    # CgLp.phase_crossing and CgLp.phase_lead_peak locate the crossing and the peak
+    cg = rl.design_cglp(deg_to_rad(15.0), hz_to_rad(316.2), hz_to_rad(205.548), 0.0)
+    w = hz_to_rad(np.geomspace(10.0, 5000.0, 2000))
+    x = cg.phase_crossing(deg_to_rad(15.0), w)
+    # the design's closed form puts 15 deg at 316.2 Hz; the first crossing of 15 deg is there
+    # or below (the lead rises through 15 deg to its peak): Brent's refinement to 1e-9
+    assert np.angle(cg.hosidf(np.array([x]))[0]) == pytest.approx(deg_to_rad(15.0), abs=1e-9)
+    w_pk, ph_pk = cg.phase_lead_peak(w)
+    assert w_pk > x and ph_pk > deg_to_rad(15.0)
+    with pytest.raises(ValueError, match="never reaches"):
+        cg.phase_crossing(deg_to_rad(80.0), w)

@@ -42,7 +42,7 @@ def test_calibration_reproduces_the_recorded_stage(targets, model):
 
 @pytest.mark.slow
 def test_linear_stage_is_the_amplitude_noise_calibration(targets, case1):
-    """The linear model is resetlab.experiment.calibrate_amplitude_noise on Case 1 at 100 and
+    """The linear model is calibrate_amplitude_noise on Case 1 at 100 and
     1 Hz with the tracking notebook's runs: the same numbers."""
     def cell(f):
         w = rl.units.hz_to_rad(f)
@@ -53,8 +53,8 @@ def test_linear_stage_is_the_amplitude_noise_calibration(targets, case1):
                                           noise_std=s, seed=vs.NOISE_SEED)
             return rl.signals.rms_over_periods(res.e, res.dt, w, per)
         return rms
-    ref = experiment.calibrate_amplitude_noise(cell(100.0), cell(1.0), targets[1, 100.0],
-                                               targets[1, 1.0])
+    ref = vs.calibrate_amplitude_noise(cell(100.0), cell(1.0), targets[1, 100.0],
+                                       targets[1, 1.0])
     st = vs.load_virtual_stage("linear")
     assert st.amplitude == pytest.approx(ref.amplitude, rel=1e-12)
     assert st.noise_std == pytest.approx(ref.noise_std, rel=1e-12)
@@ -133,3 +133,39 @@ def test_saved_stages_load_back(tmp_path):
     for st in stages:
         back = vs.load_virtual_stage(st.model, path)
         assert back == st
+
+
+# -- calibration ---------------------------------------------------------------------------------
+def test_calibration_recovers_amplitude_and_noise_synthetic():
+    """A model with a cross term (RMS^2 = A^2 u^2 + s^2 v^2 + 2 A s c) is recovered exactly."""
+    def cell(u, v, c):
+        return lambda a, s: np.sqrt(a * a * u * u + s * s * v * v + 2 * a * s * c)
+
+    hi, lo = cell(0.25, 1.03, 0.004), cell(0.0006, 1.03, 0.0002)
+    a0, s0 = 0.13, 9.6e-4
+    cal = vs.calibrate_amplitude_noise(hi, lo, hi(a0, s0), lo(a0, s0), rtol=1e-10)
+    assert cal.amplitude == pytest.approx(a0, rel=1e-8)
+    assert cal.noise_std == pytest.approx(s0, rel=1e-8)
+    assert cal.iterations >= 1 and cal.relative_residual <= 1e-10
+    with pytest.raises(ValueError, match="no amplitude and noise level"):
+        # the noise cell asks for less than the noiseless error the amplitude cell implies
+        vs.calibrate_amplitude_noise(cell(0.25, 1.0, 0), cell(0.2, 1.0, 0), 0.03, 1e-4)
+    with pytest.raises(TypeError, match="callables"):
+        vs.calibrate_amplitude_noise(1.0, lo, 0.03, 1e-3)
+
+
+def test_calibration_recovers_a_simulated_linear_loop(stand_in_plant):
+    """Case 1 tracking with a known amplitude and seeded noise: both come back."""
+    dl, seed = rl.discretise(paper_case(1, plant=stand_in_plant), SAMPLE_TIME), 11
+
+    def cell(f_hz, periods):
+        w = rl.units.hz_to_rad(f_hz)
+        return lambda a, s: experiment.tracking_rms(dl, w, a, periods=periods, settle=0.1,
+                                            noise_std=s, seed=seed)
+
+    hi, lo = cell(100.0, 4), cell(2.0, 1)
+    a0, s0 = 0.12, 1.1e-3
+    cal = vs.calibrate_amplitude_noise(hi, lo, hi(a0, s0), lo(a0, s0), rtol=1e-9)
+    # linear loop, same draw every call: the system is exact up to the iteration's tolerance
+    assert cal.amplitude == pytest.approx(a0, rel=1e-6)
+    assert cal.noise_std == pytest.approx(s0, rel=1e-6)

@@ -54,9 +54,7 @@ _EXPORTS = {
         "tune_loop",
     ),
     "experiment": (
-        "AmplitudeNoiseCalibration",
         "MeasuredResponse",
-        "calibrate_amplitude_noise",
         "measure_resets",
         "measure_responses",
         "tracking_rms",
@@ -81,7 +79,7 @@ _EXPORTS = {
         "pi_controller",
         "shaping_filter",
     ),
-    "margins": ("LoopMargins", "loop_margins", "max_admissible_gain"),
+    "margins": ("LoopMargins", "loop_margins", "max_admissible_gain", "max_gain_with_s_peak"),
     "noise": ("NoiseSpectrum", "noise_from_psd"),
     "plant": ("DelayedPlant", "ModalPlant", "Mode", "load_plant", "save_plant"),
     "reliability": ("TriggerReliability", "trigger_reliability"),

@@ -14,9 +14,10 @@ import control as ct
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validate import finite_scalar, positive_scalar, siso_lti
+from ._validate import as_frequencies, finite_scalar, positive_scalar, siso_lti
 from .hosidf import hosidf
 from .lti import evaluate, lead_lag
+from .margins import first_crossing
 from .reset import ResetElement, pfore
 
 __all__ = ["CgLp", "design_cglp", "cglp_omega_r"]
@@ -206,6 +207,84 @@ class CgLp:
         """
         h = hosidf(self.reset_element, omega, n=n, shaping=shaping)
         return h * evaluate(self.linear_part, n * np.asarray(omega, dtype=float))
+
+    def phase_crossing(self, phase: float, omega: ArrayLike, shaping: ct.LTI | None = None
+                       ) -> float:
+        """First frequency on ``omega`` where the first-harmonic phase equals ``phase``.
+
+        The bracket found on the grid is refined by Brent's method
+        (:func:`resetlab.margins.first_crossing`): where a CgLp designed for a lead at a
+        crossover has that lead (its design crossover).
+
+        Parameters
+        ----------
+        phase : float
+            The phase looked for [rad].
+        omega : array_like
+            Increasing frequencies searched [rad/s].
+        shaping : control.LTI, optional
+            Shaping filter ``C_s(s)`` in the reset-trigger path.
+
+        Returns
+        -------
+        float
+            The frequency [rad/s].
+
+        Raises
+        ------
+        ValueError
+            If the phase does not reach ``phase`` on ``omega``, or ``omega`` is not a valid grid.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from resetlab import design_cglp
+        >>> cg = design_cglp(np.deg2rad(20.0), 2000.0, 1000.0, gamma=0.0)
+        >>> round(cg.phase_crossing(np.deg2rad(20.0), np.geomspace(500.0, 5000.0, 200)), 3)
+        2000.0
+        """
+        w = as_frequencies(omega, "omega")
+        lead = finite_scalar(phase, "phase")
+        x = first_crossing(lambda v: np.angle(self.hosidf(v, 1, shaping)), w, level=lead)
+        if x is None:
+            raise ValueError(f"the first-harmonic phase never reaches {np.rad2deg(lead):.3f} "
+                             f"deg on omega in [{w[0]:.4g}, {w[-1]:.4g}] rad/s")
+        return x
+
+    def phase_lead_peak(self, omega: ArrayLike, shaping: ct.LTI | None = None
+                        ) -> tuple[float, float]:
+        """The largest first-harmonic phase lead on ``omega``, and where (grid points).
+
+        Parameters
+        ----------
+        omega : array_like
+            Frequencies [rad/s].
+        shaping : control.LTI, optional
+            Shaping filter ``C_s(s)`` in the reset-trigger path.
+
+        Returns
+        -------
+        (float, float)
+            The grid frequency of the largest phase [rad/s] and that phase [rad].
+
+        Raises
+        ------
+        ValueError
+            If ``omega`` is not a valid grid.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from resetlab import design_cglp
+        >>> cg = design_cglp(np.deg2rad(20.0), 2000.0, 1000.0, gamma=0.0)
+        >>> w_peak, lead = cg.phase_lead_peak(np.geomspace(100.0, 1e5, 400))
+        >>> bool(np.rad2deg(lead) > 20.0)
+        True
+        """
+        w = as_frequencies(omega, "omega")
+        ph = np.angle(self.hosidf(w, 1, shaping))
+        i = int(np.argmax(ph))
+        return float(w.flat[i]), float(ph.flat[i])
 
 
 def design_cglp(phase_lead: float, omega_c: float, omega_l: float, gamma: float,

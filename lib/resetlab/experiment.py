@@ -19,9 +19,7 @@ lab does with the real loop:
   magnitude in dB and the unwrapped phase, and :func:`refinement_frequencies`
   to measure again near each crossing.
 - **Tracking** (:func:`tracking_rms`): RMS of ``e = r - y_m`` over whole
-  steady-state periods of a symmetric triangle, without delay compensation,
-  and :func:`calibrate_amplitude_noise` for two quantities a publication
-  often leaves out (the reference amplitude and the sensor-noise level).
+  steady-state periods of a symmetric triangle, without delay compensation.
 
 Each of them takes the simulator's stage effects: an actuator hysteresis
 (``input_nonlinearity``, a :class:`resetlab.PrandtlIshlinskii` operator) and, for the
@@ -61,14 +59,12 @@ from .sim.run import as_discrete, common_dt, noise_source, simulate_runs
 
 __all__ = [
     "MeasuredResponse",
-    "AmplitudeNoiseCalibration",
     "measure_responses",
     "measure_resets",
     "merge_responses",
     "refinement_frequencies",
     "tracking_run",
     "tracking_rms",
-    "calibrate_amplitude_noise",
 ]
 
 #: Samples held by one kernel call of :func:`measure_responses` (about 50 bytes each for the
@@ -180,37 +176,6 @@ class MeasuredResponse:
         return loop_margins(self.omega, self.L, self.T, band_db=band_db)
 
 
-@dataclass(frozen=True)
-class AmplitudeNoiseCalibration:
-    """Triangle amplitude and noise level matched to two target RMS values.
-
-    Attributes
-    ----------
-    amplitude : float
-        Triangle peak amplitude [plant output units].
-    noise_std : float
-        Standard deviation of the measurement noise [plant output units].
-    rms : tuple of float
-        RMS reached at the amplitude cell and at the noise cell.
-    target : tuple of float
-        The two target RMS values.
-    iterations : int
-        Corrections after the first (superposition) solution.
-    """
-
-    amplitude: float
-    noise_std: float
-    rms: tuple[float, float]
-    target: tuple[float, float]
-    iterations: int
-
-    @property
-    def relative_residual(self) -> float:
-        """Largest ``|rms/target - 1|`` of the two cells."""
-        return max(abs(r / t - 1.0) for r, t in zip(self.rms, self.target, strict=True))
-
-
-# -- frequency responses from sine responses ------------------------------------------------
 def _period(omega: ArrayLike) -> NDArray | float:
     """Period [s] of the angular frequency ``omega`` [rad/s]."""
     return 2.0 * np.pi / np.asarray(omega, dtype=float)
@@ -660,86 +625,3 @@ def tracking_rms(loop: ResetLoop | DiscreteLoop, omega: float, amplitude: float,
                        noise_std=noise_std, seed=seed, dt=dt, noise=noise,
                        input_nonlinearity=input_nonlinearity)
     return rms_over_periods(res.e, res.dt, omega, periods)
-
-
-def calibrate_amplitude_noise(rms_amplitude_cell: Callable[[float, float], float],
-                              rms_noise_cell: Callable[[float, float], float],
-                              target_amplitude_cell: float, target_noise_cell: float, *,
-                              rtol: float = 1e-6, max_iter: int = 8
-                              ) -> AmplitudeNoiseCalibration:
-    """Amplitude and noise level that give two target RMS errors.
-
-    ``rms_*_cell(amplitude, noise_std)`` return the RMS error of the
-    calibration runs: one where the amplitude dominates (e.g. Case 1 at
-    100 Hz), one where the noise does (Case 1 at 1 Hz). Without noise the
-    loop is homogeneous in the amplitude and the noise response is linear in
-    its level (seeded, the same draw every call), so
-    ``RMS^2 ~ A^2 u^2 + sigma^2 v^2 + delta`` with ``u = rms(1, 0)`` and
-    ``v = rms(0, 1)`` per cell: the 2 x 2 linear system in ``(A^2, sigma^2)``
-    is solved with ``delta = 0`` (superposition of uncorrelated parts), then
-    again with ``delta`` set to what the last full run showed (the cross
-    term of the drawn noise, or a nonlinearity), until both cells are within
-    ``rtol``.
-
-    Parameters
-    ----------
-    rms_amplitude_cell, rms_noise_cell : callable
-        ``(amplitude, noise_std) -> RMS`` [output units].
-    target_amplitude_cell, target_noise_cell : float
-        Target RMS values, > 0.
-    rtol : float
-        Relative tolerance on both cells.
-    max_iter : int
-        Corrections allowed after the first solution.
-
-    Returns
-    -------
-    AmplitudeNoiseCalibration
-        The amplitude, the noise level and the RMS values reached.
-
-    Raises
-    ------
-    TypeError
-        If a cell is not callable.
-    ValueError
-        If the targets cannot be met with a real amplitude and noise level
-        (e.g. the noise cell's target is below the noiseless error the
-        amplitude cell requires), or the iteration does not converge.
-
-    Examples
-    --------
-    Two cells whose RMS adds an amplitude part and a noise part in quadrature are
-    matched at the first (superposition) solution:
-
-    >>> import math
-    >>> from resetlab import calibrate_amplitude_noise
-    >>> cal = calibrate_amplitude_noise(lambda a, s: math.hypot(0.1 * a, s),
-    ...                                 lambda a, s: math.hypot(0.01 * a, 2 * s), 0.5, 0.2)
-    >>> round(cal.amplitude, 4), round(cal.noise_std, 4), cal.iterations
-    (4.9051, 0.0969, 0)
-    """
-    cells = (rms_amplitude_cell, rms_noise_cell)
-    if not all(callable(c) for c in cells):
-        raise TypeError("rms_amplitude_cell and rms_noise_cell must be callables "
-                        "(amplitude, noise_std) -> RMS")
-    target = np.array([positive_scalar(target_amplitude_cell, "target_amplitude_cell", "-"),
-                       positive_scalar(target_noise_cell, "target_noise_cell", "-")])
-    tol = positive_scalar(rtol, "rtol", unit="-")
-    iters = count(max_iter, "max_iter", 0)
-    M = np.array([[c(1.0, 0.0) ** 2, c(0.0, 1.0) ** 2] for c in cells])
-    delta = np.zeros(2)
-    for it in range(iters + 1):
-        a2, s2 = np.linalg.solve(M, target ** 2 - delta)
-        if a2 <= 0 or s2 < 0:
-            raise ValueError(
-                f"no amplitude and noise level give RMS {target[0]:.6g} and {target[1]:.6g}: "
-                f"the superposition solution is A^2 = {a2:.6g}, sigma^2 = {s2:.6g} (the noise "
-                "cell's target is below the noiseless error there, or the cells are swapped)")
-        a, s = math.sqrt(a2), math.sqrt(s2)
-        got = np.array([c(a, s) for c in cells])
-        if np.all(np.abs(got / target - 1.0) <= tol):
-            return AmplitudeNoiseCalibration(a, s, (float(got[0]), float(got[1])),
-                               (float(target[0]), float(target[1])), it)
-        delta = got ** 2 - M @ np.array([a2, s2])
-    raise ValueError(f"the calibration did not converge in {iters} corrections: RMS "
-                     f"{got[0]:.6g}, {got[1]:.6g} for targets {target[0]:.6g}, {target[1]:.6g}")

@@ -21,6 +21,7 @@ tests hold this module against it on rational loops.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -33,7 +34,7 @@ from .signals import sign_changes
 from .units import db_to_mag, mag_to_db
 
 __all__ = ["LoopMargins", "loop_margins", "bandwidth", "crossover", "phase_crossovers",
-           "first_crossing", "max_admissible_gain"]
+           "first_crossing", "max_admissible_gain", "max_gain_with_s_peak"]
 
 Response = Callable[[NDArray[np.float64]], NDArray[np.complex128]]
 
@@ -445,3 +446,77 @@ def max_admissible_gain(omega: NDArray, L: NDArray, pm_min: float, gm_min: float
         if hi / lo < 1 + 1e-9:
             break
     return float(lo)
+
+
+def max_gain_with_s_peak(omega: NDArray, L: NDArray, pm_min: float, gm_min: float,
+                         s_peak_max: float) -> tuple[float, str]:
+    """The largest gain of the sampled loop ``L`` meeting PM, GM and a sensitivity peak bound.
+
+    :func:`max_admissible_gain` for PM and GM first; if ``max |1/(1 + c L)|`` exceeds
+    ``s_peak_max`` there, the gain is bisected down (the peak grows with the gain near the
+    crossover) to the largest one within it (to a relative 1e-10), and PM and GM are
+    checked again at that gain (a lower gain can break them on a conditionally stable loop,
+    or lose the crossover).
+
+    Parameters
+    ----------
+    omega : ndarray, 1-D
+        Strictly increasing frequencies [rad/s], > 0.
+    L : ndarray of complex
+        The open loop at unit gain, sampled on ``omega`` [-].
+    pm_min : float
+        Smallest phase margin allowed [rad].
+    gm_min : float
+        Smallest gain margin allowed [ratio].
+    s_peak_max : float
+        Largest ``|S|`` allowed on the grid [ratio].
+
+    Returns
+    -------
+    (float, str)
+        The gain [-] and the bound that stops it (``"pm"`` or ``"gm"``, whichever has
+        less slack, or ``"s_peak"``); ``(0.0, "")`` if no gain meets them.
+
+    Raises
+    ------
+    ValueError
+        As :func:`max_admissible_gain`.
+
+    Examples
+    --------
+    ``1/(s(s+1))``: PM >= 45 deg allows ``c = sqrt(2)``, where ``|S|`` peaks at 1.61; a
+    peak of at most 1.5 lowers the gain:
+
+    >>> import control as ct
+    >>> import numpy as np
+    >>> from resetlab.margins import max_gain_with_s_peak
+    >>> w = np.geomspace(0.01, 100.0, 2000)
+    >>> L = ct.tf([1.0], [1.0, 1.0, 0.0])(1j * w)
+    >>> c, limit = max_gain_with_s_peak(w, L, np.deg2rad(45.0), 1.0, 1.5)
+    >>> round(c, 3), limit
+    (1.091, 's_peak')
+    """
+    def s_peak(gain: float) -> float:
+        return float(np.max(np.abs(1.0 / (1.0 + gain * L))))
+
+    c = max_admissible_gain(omega, L, pm_min, gm_min)
+    if c <= 0:
+        return 0.0, ""
+    if s_peak(c) <= s_peak_max:
+        m = loop_margins(omega, c * L)
+        pm_slack = np.rad2deg(m.phase_margin) - np.rad2deg(pm_min)
+        gm_slack = mag_to_db(m.gain_margin) - mag_to_db(gm_min)
+        return c, "pm" if pm_slack <= gm_slack else "gm"
+    lo, hi = 0.01 * c, c
+    if s_peak(lo) > s_peak_max:
+        return 0.0, ""
+    while hi / lo > 1.0 + 1e-10:
+        mid = math.sqrt(lo * hi)
+        lo, hi = (mid, hi) if s_peak(mid) <= s_peak_max else (lo, mid)
+    try:
+        m = loop_margins(omega, lo * L)
+    except ValueError:
+        return 0.0, ""
+    if m.phase_margin < pm_min or m.gain_margin < gm_min:
+        return 0.0, ""
+    return lo, "s_peak"

@@ -79,7 +79,7 @@ from scipy.optimize import differential_evolution
 from .._validate import count, describe, positive_scalar
 from ..experiment import measure_resets
 from ..loop import DualLoop, ResetLoop, UnstableLoopError
-from ..margins import LoopMargins, crossover, loop_margins, max_admissible_gain
+from ..margins import LoopMargins, crossover, max_gain_with_s_peak
 from ..sim import SimulationDivergedError
 from ..units import hz_to_rad, mag_to_db, rad_to_deg, rad_to_hz
 from .cases import SAMPLE_TIME, paper_spec
@@ -419,34 +419,10 @@ class Baseline:
 
 
 # -- the gain and the objective -----------------------------------------------------------------
-def _s_peak(L: NDArray) -> float:
-    return float(np.max(np.abs(1.0 / (1.0 + L))))
-
-
 def _gain(omega: NDArray, L: NDArray) -> tuple[float, str]:
     """The largest gain of the unit loop ``L`` meeting PM, GM and the |S| peak on the grid,
     and which constraint stops it (0, "" if none)."""
-    c = max_admissible_gain(omega, L, PM_MIN, GM_MIN)
-    if c <= 0:
-        return 0.0, ""
-    if _s_peak(c * L) <= S_PEAK_MAX:
-        m = loop_margins(omega, c * L)
-        pm_slack = rad_to_deg(m.phase_margin) - PM_MIN_DEG
-        gm_slack = mag_to_db(m.gain_margin) - GM_MIN_DB
-        return c, "pm" if pm_slack <= gm_slack else "gm"
-    lo, hi = 0.01 * c, c
-    if _s_peak(lo * L) > S_PEAK_MAX:
-        return 0.0, ""
-    while hi / lo > 1.0 + 1e-10:  # the |S| peak grows with the gain near the crossover
-        mid = math.sqrt(lo * hi)
-        lo, hi = (mid, hi) if _s_peak(mid * L) <= S_PEAK_MAX else (lo, mid)
-    try:  # a lower gain can break PM or GM on a conditional loop, or lose the crossover
-        m = loop_margins(omega, lo * L)
-    except ValueError:
-        return 0.0, ""
-    if m.phase_margin < PM_MIN or m.gain_margin < GM_MIN:
-        return 0.0, ""
-    return lo, "s_peak"
+    return max_gain_with_s_peak(omega, L, PM_MIN, GM_MIN, S_PEAK_MAX)
 
 
 def _to_x(name: str, value: float) -> float:

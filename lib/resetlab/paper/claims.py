@@ -25,14 +25,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..cglp import CgLp
 from ..lti import evaluate
-from ..margins import first_crossing
 from ..signals import log_share
 from ..units import mag_to_db, rad_to_deg, rad_to_hz
 from .results import ResultRow, claim
 
 __all__ = [
-    "phase_crossing",
-    "phase_lead_peak",
     "cglp_gain_variation",
     "cglp_low_frequency_lag",
     "cglp_peak_above_crossover",
@@ -80,61 +77,6 @@ __all__ = [
     "design_crossover_near_table_iii",
     "shaping_keeps_crossover_phase",
 ]
-
-
-def phase_crossing(cg: CgLp, phase: float, omega: NDArray, shaping: ct.LTI | None = None
-                   ) -> float:
-    """First frequency on ``omega`` [rad/s] where the first-harmonic phase equals ``phase``.
-
-    Parameters
-    ----------
-    cg : CgLp
-        The CgLp.
-    phase : float
-        The phase looked for [rad].
-    omega : ndarray
-        Increasing frequencies searched [rad/s] (the crossing is refined between grid points).
-    shaping : control.LTI, optional
-        The shaping filter in the trigger path (None: none).
-
-    Returns
-    -------
-    float
-        The frequency [rad/s].
-
-    Raises
-    ------
-    ValueError
-        If the phase does not reach ``phase`` on ``omega``.
-    """
-    x = first_crossing(lambda w: np.angle(cg.hosidf(w, 1, shaping)), omega, level=phase)
-    if x is None:
-        raise ValueError(f"the first-harmonic phase never reaches {rad_to_deg(phase):.3f} deg "
-                         f"on omega in [{omega[0]:.4g}, {omega[-1]:.4g}] rad/s")
-    return x
-
-
-def phase_lead_peak(cg: CgLp, omega: NDArray, shaping: ct.LTI | None = None
-                    ) -> tuple[float, float]:
-    """(frequency [rad/s], phase [rad]) of the largest first-harmonic phase lead on ``omega``.
-
-    Parameters
-    ----------
-    cg : CgLp
-        The CgLp.
-    omega : ndarray
-        Increasing frequencies [rad/s].
-    shaping : control.LTI, optional
-        The shaping filter in the trigger path (None: none).
-
-    Returns
-    -------
-    (float, float)
-        The grid frequency of the largest phase [rad/s] and that phase [rad].
-    """
-    ph = np.angle(cg.hosidf(omega, 1, shaping))
-    i = int(np.argmax(ph))
-    return float(omega[i]), float(ph[i])
 
 
 # -- CgLp and shaping-filter claims (Sec. IV-A, IV-B, IV-C) ----------------------------------
@@ -253,7 +195,7 @@ def cglp_peak_above_crossover(designs: Mapping[float, CgLp], crossovers: Mapping
     """
     parts, ok = [], True
     for phi in sorted(designs):
-        w_pk, ph_pk = phase_lead_peak(designs[phi], omega)
+        w_pk, ph_pk = designs[phi].phase_lead_peak(omega)
         ok &= bool(w_pk > crossovers[phi])
         parts.append(f"{phi:g} deg: peak {rad_to_deg(ph_pk):.2f} deg at {rad_to_hz(w_pk):.1f} Hz"
                      f" > crossover {rad_to_hz(crossovers[phi]):.1f} Hz")
@@ -281,7 +223,7 @@ def cglp_peak_lead_exceeds(designs: Mapping[float, CgLp], omega: NDArray) -> Res
     """
     parts, ok = [], True
     for phi in sorted(designs):
-        w_pk, ph_pk = phase_lead_peak(designs[phi], omega)
+        w_pk, ph_pk = designs[phi].phase_lead_peak(omega)
         ok &= bool(rad_to_deg(ph_pk) > phi)
         parts.append(f"{phi:g} deg: peak {rad_to_deg(ph_pk):.2f} deg at {rad_to_hz(w_pk):.0f} Hz"
                      f" ({rad_to_deg(ph_pk) - phi:+.2f} deg)")

@@ -15,7 +15,7 @@ does not give and the stage has. Two models are kept, selectable by name:
   three Case 1 cells: 100 Hz (which ``A`` dominates), 20 Hz (which ``h`` dominates) and 1 Hz
   (which ``sigma`` dominates).
 - ``"linear"``: the linear plant and white sensor noise alone; ``A`` and ``sigma`` on Case 1 at
-  100 and 1 Hz (:func:`resetlab.experiment.calibrate_amplitude_noise`). It shows what the
+  100 and 1 Hz (:func:`calibrate_amplitude_noise`). It shows what the
   linear plant alone gives, and its ``A`` and ``sigma`` start the hysteresis model's fit.
 
 Why hysteresis, and why only it: a study of 2026-12-15, recorded in the tracking notebook's
@@ -40,7 +40,7 @@ from __future__ import annotations
 import functools
 import json
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -51,7 +51,7 @@ from scipy.optimize import least_squares
 
 from .. import experiment, signals
 from .._files import write_text
-from .._validate import describe, finite_scalar
+from .._validate import count, describe, finite_scalar, positive_scalar
 from ..hysteresis import PrandtlIshlinskii
 from ..plant import ModalPlant
 from ..sim import DiscreteLoop, SimulationResult, discretise
@@ -61,6 +61,7 @@ from .stage import load_stage
 
 __all__ = ["BOUNDS", "CALIBRATION_CELLS", "DEFAULT_MODEL", "MODELS", "N_PLAYS", "NOISE_SEED",
            "TABLE_VII_HZ", "VIRTUAL_STAGE_RESOURCE", "StageCalibration", "VirtualStage",
+           "AmplitudeNoiseCalibration", "calibrate_amplitude_noise",
            "calibrate_virtual_stage", "check_recorded", "growth_exponent", "load_virtual_stage",
            "save_virtual_stages", "virtual_stage_source_path"]
 
@@ -361,12 +362,128 @@ def _targets(targets: Mapping[tuple[int, float], float] | None, model: str) -> t
     return vals
 
 
+@dataclass(frozen=True)
+class AmplitudeNoiseCalibration:
+    """Triangle amplitude and noise level matched to two target RMS values.
+
+    Attributes
+    ----------
+    amplitude : float
+        Triangle peak amplitude [plant output units].
+    noise_std : float
+        Standard deviation of the measurement noise [plant output units].
+    rms : tuple of float
+        RMS reached at the amplitude cell and at the noise cell.
+    target : tuple of float
+        The two target RMS values.
+    iterations : int
+        Corrections after the first (superposition) solution.
+    """
+
+    amplitude: float
+    noise_std: float
+    rms: tuple[float, float]
+    target: tuple[float, float]
+    iterations: int
+
+    @property
+    def relative_residual(self) -> float:
+        """Largest ``|rms/target - 1|`` of the two cells."""
+        return max(abs(r / t - 1.0) for r, t in zip(self.rms, self.target, strict=True))
+
+
+# -- frequency responses from sine responses ------------------------------------------------
+
+
+def calibrate_amplitude_noise(rms_amplitude_cell: Callable[[float, float], float],
+                              rms_noise_cell: Callable[[float, float], float],
+                              target_amplitude_cell: float, target_noise_cell: float, *,
+                              rtol: float = 1e-6, max_iter: int = 8
+                              ) -> AmplitudeNoiseCalibration:
+    """Amplitude and noise level that give two target RMS errors.
+
+    ``rms_*_cell(amplitude, noise_std)`` return the RMS error of the
+    calibration runs: one where the amplitude dominates (e.g. Case 1 at
+    100 Hz), one where the noise does (Case 1 at 1 Hz). Without noise the
+    loop is homogeneous in the amplitude and the noise response is linear in
+    its level (seeded, the same draw every call), so
+    ``RMS^2 ~ A^2 u^2 + sigma^2 v^2 + delta`` with ``u = rms(1, 0)`` and
+    ``v = rms(0, 1)`` per cell: the 2 x 2 linear system in ``(A^2, sigma^2)``
+    is solved with ``delta = 0`` (superposition of uncorrelated parts), then
+    again with ``delta`` set to what the last full run showed (the cross
+    term of the drawn noise, or a nonlinearity), until both cells are within
+    ``rtol``.
+
+    Parameters
+    ----------
+    rms_amplitude_cell, rms_noise_cell : callable
+        ``(amplitude, noise_std) -> RMS`` [output units].
+    target_amplitude_cell, target_noise_cell : float
+        Target RMS values, > 0.
+    rtol : float
+        Relative tolerance on both cells.
+    max_iter : int
+        Corrections allowed after the first solution.
+
+    Returns
+    -------
+    AmplitudeNoiseCalibration
+        The amplitude, the noise level and the RMS values reached.
+
+    Raises
+    ------
+    TypeError
+        If a cell is not callable.
+    ValueError
+        If the targets cannot be met with a real amplitude and noise level
+        (e.g. the noise cell's target is below the noiseless error the
+        amplitude cell requires), or the iteration does not converge.
+
+    Examples
+    --------
+    Two cells whose RMS adds an amplitude part and a noise part in quadrature are
+    matched at the first (superposition) solution:
+
+    >>> import math
+    >>> from resetlab.paper.virtual_stage import calibrate_amplitude_noise
+    >>> cal = calibrate_amplitude_noise(lambda a, s: math.hypot(0.1 * a, s),
+    ...                                 lambda a, s: math.hypot(0.01 * a, 2 * s), 0.5, 0.2)
+    >>> round(cal.amplitude, 4), round(cal.noise_std, 4), cal.iterations
+    (4.9051, 0.0969, 0)
+    """
+    cells = (rms_amplitude_cell, rms_noise_cell)
+    if not all(callable(c) for c in cells):
+        raise TypeError("rms_amplitude_cell and rms_noise_cell must be callables "
+                        "(amplitude, noise_std) -> RMS")
+    target = np.array([positive_scalar(target_amplitude_cell, "target_amplitude_cell", "-"),
+                       positive_scalar(target_noise_cell, "target_noise_cell", "-")])
+    tol = positive_scalar(rtol, "rtol", unit="-")
+    iters = count(max_iter, "max_iter", 0)
+    M = np.array([[c(1.0, 0.0) ** 2, c(0.0, 1.0) ** 2] for c in cells])
+    delta = np.zeros(2)
+    for it in range(iters + 1):
+        a2, s2 = np.linalg.solve(M, target ** 2 - delta)
+        if a2 <= 0 or s2 < 0:
+            raise ValueError(
+                f"no amplitude and noise level give RMS {target[0]:.6g} and {target[1]:.6g}: "
+                f"the superposition solution is A^2 = {a2:.6g}, sigma^2 = {s2:.6g} (the noise "
+                "cell's target is below the noiseless error there, or the cells are swapped)")
+        a, s = math.sqrt(a2), math.sqrt(s2)
+        got = np.array([c(a, s) for c in cells])
+        if np.all(np.abs(got / target - 1.0) <= tol):
+            return AmplitudeNoiseCalibration(a, s, (float(got[0]), float(got[1])),
+                               (float(target[0]), float(target[1])), it)
+        delta = got ** 2 - M @ np.array([a2, s2])
+    raise ValueError(f"the calibration did not converge in {iters} corrections: RMS "
+                     f"{got[0]:.6g}, {got[1]:.6g} for targets {target[0]:.6g}, {target[1]:.6g}")
+
+
 def calibrate_virtual_stage(targets: Mapping[tuple[int, float], float], model: str = DEFAULT_MODEL,
                             plant: ModalPlant | None = None, *, rtol: float = 1e-6,
                             seed: int = NOISE_SEED) -> StageCalibration:
     """Calibrate the virtual stage's free parameters on Case 1 cells of Table VII.
 
-    ``"linear"``: ``A`` and ``sigma`` by :func:`resetlab.experiment.calibrate_amplitude_noise`
+    ``"linear"``: ``A`` and ``sigma`` by :func:`calibrate_amplitude_noise`
     on Case 1 at 100 Hz and 1 Hz (the two cells met to ``rtol``). ``"hysteresis"``: ``A``,
     ``h`` and ``sigma`` on Case 1 at 100, 20 and 1 Hz, three equations in three unknowns
     solved by :func:`scipy.optimize.least_squares` (trust-region reflective within
@@ -412,13 +529,13 @@ def calibrate_virtual_stage(targets: Mapping[tuple[int, float], float], model: s
         return _cell(dl, f_hz, a, s, _operator(a / g0, h, N_PLAYS) if h > 0 else None, seed)
 
     (_, f_a), (_, f_n) = CALIBRATION_CELLS["linear"]
-    lin = experiment.calibrate_amplitude_noise(
+    lin = calibrate_amplitude_noise(
         lambda a, s: cell(f_a, a, s), lambda a, s: cell(f_n, a, s),
         *(targets[c] for c in CALIBRATION_CELLS["linear"]), rtol=rtol)
     if model == "linear":
         x = (lin.amplitude, lin.noise_std, 0.0)
         achieved = lin.rms
-        method = ("resetlab.experiment.calibrate_amplitude_noise (superposition, then "
+        method = ("resetlab.paper.virtual_stage.calibrate_amplitude_noise (superposition, then "
                   "corrections)")
     else:
         t = np.array(target)
