@@ -206,3 +206,21 @@ def test_bad_input_is_refused_clearly(call, exc, pattern, tmp_path):
 
 def test_the_table_is_long_enough():
     assert len(CASES) >= 40
+
+
+def test_every_surface_has_its_table_and_the_kinds_are_distinct():
+    """The kinds of every surface, this table and the four beside it (numeric types, files,
+    command lines, scale and sampling), run by their own modules: at least 120 in all, no
+    id twice."""
+    import test_bad_input_cli
+    import test_bad_input_files
+    import test_bad_input_numeric
+    import test_bad_input_scale
+
+    tables = {"general": CASES, "numeric": test_bad_input_numeric.CASES,
+              "files": test_bad_input_files.CASES, "cli": test_bad_input_cli.CASES,
+              "scale": test_bad_input_scale.CASES}
+    ids = [c[0] for table in tables.values() for c in table]
+    assert len(ids) >= 120 and all(len(t) >= 15 for t in tables.values())
+    assert len(set(ids)) == len(ids), sorted({i for i in ids if ids.count(i) > 1})
+    assert len(test_bad_input_cli.COMMANDS) >= 4 * 5  # each command, several kinds each

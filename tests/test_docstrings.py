@@ -28,6 +28,7 @@ import pytest
 CORE_MODULES = (
     "resetlab",
     "resetlab.units",
+    "resetlab.warnings",
     "resetlab._validate",
     "resetlab._lazy",
     "resetlab._fingerprint",

@@ -221,9 +221,10 @@ def test_measured_block_is_warned_about_and_not_checked(rational_plant):
     pre = ct.frd(rl.lowpass(1e4)(1j * w), w)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        loop = rl.ResetLoop(rational_plant, rl.clegg(), c_pre=pre, c_pos=0.01)
+        loop = rl.ResetLoop(rational_plant, rl.clegg(), c_pre=pre, c_pos=10.0)
     assert any("c_pre is frequency-response data" in str(c.message) for c in caught)
-    assert loop.reset_stability(w[10:100]).base_linear_stable is None
+    # a grid spanning the crossover (10 rad/s) on the data's 1-1e5 rad/s
+    assert loop.reset_stability(w[10:300]).base_linear_stable is None
     with pytest.raises(TypeError, match="c_pre"):
         loop.base_linear_closed_loop()
 

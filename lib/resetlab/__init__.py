@@ -43,6 +43,7 @@ _SUBMODULES = (
     "stability",
     "sweep",
     "units",
+    "warnings",
 )
 _EXPORTS = {
     "cglp": ("CgLp", "cglp_omega_r", "design_cglp"),
@@ -101,6 +102,7 @@ _EXPORTS = {
     ),
     "stability": ("ResetStability", "reset_stability", "theta_n"),
     "sweep": ("SweepError", "item_seeds", "monte_carlo_plants", "plant_grid"),
+    "warnings": ("DataWarning", "ResetlabWarning", "SamplingWarning"),
 }
 # resetlab.paper, the suite, is not among them: the core never imports it (``import
 # resetlab.paper`` does, and binds it here as any subpackage)

@@ -42,7 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validate import as_frequencies, count, describe, finite_scalar, positive_scalar
+from ._validate import as_frequencies, count, describe, positive_scalar, sample_counts
 from .hysteresis import PrandtlIshlinskii
 from .loop import ResetLoop
 from .margins import LoopMargins, loop_margins
@@ -262,8 +262,10 @@ def measure_responses(loops: ResetLoop | DiscreteLoop | Sequence[ResetLoop | Dis
     ------
     TypeError
         If ``loops`` is not a loop (a ResetLoop, DualLoop included, or a DiscreteLoop)
-        or a non-empty sequence of them, or a loop has a block of measured
-        frequency-response data (:func:`resetlab.sim.discretise`).
+        or a non-empty sequence of them, a loop has a block of measured
+        frequency-response data (:func:`resetlab.sim.discretise`), ``omega`` is not
+        real numbers, a scalar argument is not a real number, or ``seed`` is not
+        None or an integer (checked with noise or without).
     ValueError
         If ``dt`` is missing for a continuous loop or does not match a discrete
         one, the loops have different ``dt``, a frequency is not finite and > 0 or
@@ -369,15 +371,15 @@ def _sine_runs(loops, omega, dt, settle, settle_periods, min_periods, min_window
     dls = [as_discrete(lp, dt, f"loops[{i}]") for i, lp in enumerate(seq)]
     dt = common_dt(dls)
     w = np.sort(as_frequencies(omega).reshape(-1))
-    settle = finite_scalar(settle, "settle")
-    if settle < 0:
-        raise ValueError(f"settle must be >= 0 [s]; got {settle!r}")
+    settle = positive_scalar(settle, "settle", unit="s", allow_zero=True)
     count(settle_periods, "settle_periods", 0)
     m = np.array([whole_periods(x, min_periods, min_window) for x in w])
     wc, n_win = coherent_window(w, m, dt)
     wc, first = np.unique(wc, return_index=True)  # targets that met on one coherent point
     m, n_win = m[first], n_win[first]
-    n_settle = np.ceil(np.maximum(settle, settle_periods * _period(wc)) / dt).astype(int)
+    with np.errstate(over="ignore"):
+        n_settle = sample_counts(np.ceil(np.maximum(settle, settle_periods * _period(wc)) / dt),
+                                 f"the samples of the transient (settle={settle!r} s)")
     return dls, dt, wc, n_settle, n_win, m
 
 
@@ -537,7 +539,8 @@ def tracking_run(loop: ResetLoop | DiscreteLoop, omega: float, amplitude: float,
     Raises
     ------
     TypeError
-        If ``loop`` is not a ResetLoop (DualLoop included) or a DiscreteLoop.
+        If ``loop`` is not a ResetLoop (DualLoop included) or a DiscreteLoop, a scalar
+        argument is not a real number, or ``seed`` is not None or an integer.
     ValueError
         If ``dt`` is missing or does not match, or an argument is out of range.
     SimulationDivergedError
@@ -546,9 +549,7 @@ def tracking_run(loop: ResetLoop | DiscreteLoop, omega: float, amplitude: float,
     dl = as_discrete(loop, dt, "loop")
     w = positive_scalar(omega, "omega")
     m = count(periods, "periods")
-    s = finite_scalar(settle, "settle")
-    if s < 0:
-        raise ValueError(f"settle must be >= 0 [s]; got {s!r}")
+    s = positive_scalar(settle, "settle", unit="s", allow_zero=True)
     _, r = triangle_reference(w, amplitude, s + m * _period(w), dl.dt)
     if callable(noise):
         noise = noise(r.size)
@@ -600,7 +601,8 @@ def tracking_rms(loop: ResetLoop | DiscreteLoop, omega: float, amplitude: float,
     Raises
     ------
     TypeError
-        If ``loop`` is not a ResetLoop (DualLoop included) or a DiscreteLoop.
+        If ``loop`` is not a ResetLoop (DualLoop included) or a DiscreteLoop, a scalar
+        argument is not a real number, or ``seed`` is not None or an integer.
     ValueError
         If ``dt`` is missing or does not match, or an argument is out of range.
     SimulationDivergedError

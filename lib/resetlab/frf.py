@@ -19,8 +19,16 @@ UTF-8 text, comma-separated; blank lines and lines starting with ``#``
 line is the header naming three columns, in any order: ``f_hz`` (frequency
 [Hz]), ``magnitude`` (``|G|`` [-], > 0) or ``magnitude_db``
 (``20 log10 |G|`` [dB]), and ``phase_deg`` (phase [deg], wrapped or unwrapped).
-Every following line is one frequency: three numbers (Python float syntax,
-finite), frequencies > 0 and strictly increasing. At least 2 rows::
+Every following line is one frequency: three plain decimal numbers (``12``,
+``-0.5``, ``1.5e-3``; not ``1_0``, ``inf`` or ``nan``, which Python's ``float``
+would take), frequencies > 0 and strictly increasing. At least 2 rows. Two
+columns are bounded where no measurement reaches, so that a slip is refused by
+line and column rather than computed with: ``f_hz <= 1e9`` (1 GHz, far above
+any mechanical or electrical plant a reset controller runs), ``|phase_deg| <=
+1e9`` (beyond it doubles are spaced more than 1e-7 deg apart, and the phase
+means nothing); a magnitude is any finite value > 0 whose ``|G|`` is a non-zero
+double. A file is read up to 64 MiB (:data:`resetlab._files.MAX_FILE_BYTES`,
+some 1.5 million rows), as UTF-8 (a byte-order mark is dropped)::
 
     # stage P-621, sine sweep 2026-03-02
     f_hz,magnitude,phase_deg
@@ -87,6 +95,8 @@ References
 from __future__ import annotations
 
 import csv
+import re
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -97,14 +107,22 @@ from scipy.linalg import matrix_balance, null_space
 from scipy.optimize import least_squares, minimize_scalar
 from scipy.special import spence
 
-from ._files import write_text
-from ._validate import as_frequencies, count, describe, finite_scalar
+from ._files import decimal_number, decimal_numbers, read_user_text, write_text
+from ._validate import as_frequencies, count, describe, finite_scalar, numeric_array
 from .plant import DelayedPlant
 from .units import db_to_mag, deg_to_rad, hz_to_rad, mag_to_db, rad_to_deg, rad_to_hz
+from .warnings import DataWarning
 
 __all__ = ["PlantFit", "as_frd", "load_frf", "save_frf", "estimate_delay", "fit_plant"]
 
 _MAGNITUDE_COLUMNS = {"abs": "magnitude", "db": "magnitude_db"}
+#: Largest ``|value|`` of the bounded columns of the file format (see the module docstring).
+_COLUMN_LIMITS = {"f_hz": (1e9, "1e9 Hz (1 GHz)"), "phase_deg": (1e9, "1e9 deg")}
+_LINE_BREAK = re.compile(r"\r\n?|\n")
+#: Longest data read by the exact minimum phase (O(N^2)); a longer one is decimated.
+_MIN_PHASE_NODES = 1024
+#: A step of the unwrapped phase between neighbours this close to +-180 deg is ambiguous.
+_JUMP_RAD = float(np.deg2rad(160.0))
 _SCAN = 17  # delays scanned before the bounded 1-D minimisation
 _VF_ITERATIONS = 30
 _ZETA_MIN = 1e-4  # least damping ratio of a fitted pole pair
@@ -113,10 +131,7 @@ _ZETA_MIN = 1e-4  # least damping ratio of a fitted pole pair
 # -- data: arrays and FRD objects -----------------------------------------------------------------
 def _checked_grid(omega: ArrayLike, response: ArrayLike) -> tuple[NDArray, NDArray]:
     """``omega`` (>= 2, finite, > 0, strictly increasing) and ``response`` (finite, non-zero)."""
-    try:
-        w = np.asarray(omega, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError(f"omega must be real numbers [rad/s]; got {describe(omega)}") from None
+    w = numeric_array(omega, "omega", "real numbers [rad/s]")
     if w.ndim != 1 or w.size < 2:
         raise ValueError(f"omega must be a 1-D array of at least 2 frequencies [rad/s] (a fit "
                          f"needs more than one point); got shape {w.shape}")
@@ -127,10 +142,7 @@ def _checked_grid(omega: ArrayLike, response: ArrayLike) -> tuple[NDArray, NDArr
         what = "repeats" if step[i - 1] == 0 else "is below"
         raise ValueError(f"omega must be strictly increasing (sorted, no duplicates); omega[{i}] "
                          f"= {float(w[i])!r} {what} omega[{i - 1}] = {float(w[i - 1])!r}")
-    try:
-        h = np.asarray(response, dtype=complex)
-    except (TypeError, ValueError):
-        raise TypeError(f"response must be complex numbers; got {describe(response)}") from None
+    h = numeric_array(response, "response", "complex numbers", complex_ok=True)
     if h.shape != w.shape:
         raise ValueError(f"response must have omega's {w.size} points; got shape {h.shape}")
     bad = ~np.isfinite(h) | (h == 0)
@@ -165,11 +177,14 @@ def as_frd(omega: ArrayLike, response: ArrayLike) -> ct.FrequencyResponseData:
     Raises
     ------
     TypeError
-        If ``omega`` or ``response`` is not numeric.
+        If ``omega`` is not real numbers or ``response`` not complex or real numbers
+        (text, booleans and Python objects are refused, and complex ``omega``:
+        :func:`resetlab._validate.numeric_array`).
     ValueError
-        If there are fewer than 2 points, a frequency is not finite or not > 0, the
-        frequencies are not strictly increasing (the message names the first
-        offending index), or a response value is not finite or zero.
+        If there are fewer than 2 points, a frequency is not finite, not > 0 or
+        outside :data:`resetlab._validate.FREQUENCY_RANGE`, the frequencies are not
+        strictly increasing (the message names the first offending index), or a
+        response value is not finite or zero.
 
     Examples
     --------
@@ -225,19 +240,20 @@ def _header(cells: list[str], where: str, magnitude: str) -> dict[str, int]:
 
 def _row(cells: list[str], where: str, cols: dict[str, int], names: dict[str, str]
          ) -> tuple[float, float, float]:
-    """``(f_hz, magnitude, phase_deg)`` of one data line, each a finite number."""
+    """``(f_hz, magnitude, phase_deg)`` of one data line: plain decimal numbers, bounded."""
     if len(cells) != len(cols):
         raise ValueError(f"{where}: {len(cells)} cells, but the header names {len(cols)} columns")
     out = []
     for key in ("f", "mag", "phase"):
-        cell = cells[cols[key]].strip()
+        at = f"{where}, column {cols[key] + 1} ({names[key]!r})"
         try:
-            value = float(cell)
-        except ValueError:
-            value = None
-        if value is None or not np.isfinite(value):
-            raise ValueError(f"{where}, column {cols[key] + 1} ({names[key]!r}): {cell!r} is not "
-                             "a finite number")
+            value = decimal_number(cells[cols[key]])
+        except ValueError as exc:
+            raise ValueError(f"{at}: {exc}") from None
+        limit, shown = _COLUMN_LIMITS.get(names[key], (np.inf, ""))
+        if abs(value) > limit:
+            raise ValueError(f"{at}: {value!r} is beyond what a measurement reaches: "
+                             f"|{names[key]}| must be <= {shown}")
         out.append(value)
     return out[0], out[1], out[2]
 
@@ -264,11 +280,13 @@ def load_frf(path: Path | str, *, magnitude: str = "abs") -> ct.FrequencyRespons
     FileNotFoundError
         If ``path`` does not exist.
     ValueError
-        If ``magnitude`` is not 'abs' or 'db', or the file is malformed: no header,
-        a missing, unknown or repeated column, a cell that is not a finite number,
-        a frequency not > 0 or not above the previous row's (unsorted or
-        duplicated), a magnitude not > 0, or fewer than 2 rows. The message names
-        the file, the line and (for a cell) the column.
+        If ``magnitude`` is not 'abs' or 'db', or the file is malformed: larger than
+        64 MiB, not UTF-8 (the byte's offset named), no header, a missing, unknown or
+        repeated column, a line the csv module refuses, a cell that is not a plain
+        decimal number, a frequency above 1e9 Hz or a phase beyond 1e9 deg, a
+        frequency not > 0 or not above the previous row's (unsorted or duplicated), a
+        magnitude not > 0, or fewer than 2 rows. The message names the file, the line
+        and (for a cell) the column.
 
     Examples
     --------
@@ -289,48 +307,91 @@ def load_frf(path: Path | str, *, magnitude: str = "abs") -> ct.FrequencyRespons
     if magnitude not in _MAGNITUDE_COLUMNS:
         raise ValueError(f"magnitude must be 'abs' or 'db'; got {describe(magnitude)}")
     path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"no frequency-response data at {path}")
     names = {"f": "f_hz", "mag": _MAGNITUDE_COLUMNS[magnitude], "phase": "phase_deg"}
-    cols, rows = None, []
-    text = path.read_text(encoding="utf-8-sig")  # a byte-order mark (spreadsheets) is dropped
-    for lineno, line in enumerate(text.splitlines(), start=1):
+    cols, lines = None, []
+    text = read_user_text(path, "frequency-response data")  # a byte-order mark is dropped
+    # lines end at \n, \r\n or \r only (str.splitlines also breaks at \f, \x1c, \u2028...,
+    # which would shift the line numbers an editor shows)
+    for lineno, line in enumerate(_LINE_BREAK.split(text), start=1):
         if not line.strip() or line.startswith("#"):
             continue
-        cells = next(csv.reader([line]))
-        where = f"{path}, line {lineno}"
         if cols is None:
-            cols = _header(cells, where, magnitude)
+            where = f"{path}, line {lineno}"
+            cols = _header(_cells(line, where), where, magnitude)
         else:
-            rows.append((lineno, *_row(cells, where, cols, names)))
-    _check_rows(rows, path, cols, magnitude)
-    f_hz, mag, phase_deg = (np.array([r[k] for r in rows]) for k in (1, 2, 3))
-    mag = db_to_mag(mag) if magnitude == "db" else mag
+            lines.append((lineno, line))
+    if cols is None:
+        raise ValueError(f"{path}: no header line (f_hz, {_MAGNITUDE_COLUMNS[magnitude]}, "
+                         "phase_deg)")
+    linenos, f_hz, mag, phase_deg = _table(lines, path, cols, names)
+    _check_rows(linenos, f_hz, mag, path, cols, magnitude)
+    with np.errstate(over="ignore", invalid="ignore"):  # beyond 6160 dB: inf, refused below
+        mag = db_to_mag(mag) if magnitude == "db" else mag
+        response = mag * np.exp(1j * deg_to_rad(phase_deg))
     try:
-        return as_frd(hz_to_rad(f_hz), mag * np.exp(1j * deg_to_rad(phase_deg)))
+        return as_frd(hz_to_rad(f_hz), response)
     except ValueError as exc:  # e.g. a magnitude_db whose |G| overflows or underflows
         raise ValueError(f"{path}: {exc} (response[i] is data row i)") from None
 
 
-def _check_rows(rows: list, path: Path, cols: dict | None, magnitude: str) -> None:
+def _cells(line: str, where: str) -> list[str]:
+    """The cells of one line (the csv module's quoting), or a clear error."""
+    try:
+        return next(csv.reader([line]))
+    except csv.Error as exc:  # a cell above the csv module's field limit
+        raise ValueError(f"{where}: not a CSV line ({exc})") from None
+
+
+def _table(lines: list[tuple[int, str]], path: Path, cols: dict[str, int],
+           names: dict[str, str]) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    """Line numbers, ``f_hz``, magnitudes and phases of the data lines, every cell checked.
+
+    All at once (one csv reader, one match and conversion per column: 10^5 rows in a
+    fraction of a second); when a check fails, line by line (:func:`_row`), which raises the
+    message of the first bad cell.
+    """
+    try:
+        rows = list(csv.reader(line for _, line in lines))
+    except csv.Error:
+        rows = None
+    if rows is not None and len(rows) == len(lines) and all(len(r) == len(cols) for r in rows):
+        columns = []
+        for key in ("f", "mag", "phase"):
+            values = decimal_numbers([r[cols[key]] for r in rows])
+            limit = _COLUMN_LIMITS.get(names[key], (np.inf,))[0]
+            columns.append(values if values is not None and np.all(np.abs(values) <= limit)
+                           else None)
+        if all(c is not None for c in columns):
+            return np.array([n for n, _ in lines], dtype=int), *columns
+    checked = [(n, *_row(_cells(line, f"{path}, line {n}"), f"{path}, line {n}", cols, names))
+               for n, line in lines]  # raises at the first bad cell
+    linenos, f_hz, mag, phase = (np.array([r[k] for r in checked]) for k in range(4))
+    return linenos.astype(int), f_hz, mag, phase
+
+
+def _check_rows(linenos: NDArray, f_hz: NDArray, mag: NDArray, path: Path, cols: dict,
+                magnitude: str) -> None:
     """At least 2 rows, frequencies > 0 and strictly increasing, magnitudes > 0, by line."""
-    if cols is None:
-        raise ValueError(f"{path}: no header line (f_hz, {_MAGNITUDE_COLUMNS[magnitude]}, "
-                         "phase_deg)")
-    if len(rows) < 2:
-        raise ValueError(f"{path}: {len(rows)} data row(s); at least 2 frequencies are needed")
-    for k, (lineno, f_hz, mag, _) in enumerate(rows):
-        where = f"{path}, line {lineno}, column {cols['f'] + 1} ('f_hz')"
-        if f_hz <= 0:
-            raise ValueError(f"{where}: frequency {f_hz!r} Hz must be > 0")
-        if k and f_hz <= rows[k - 1][1]:
-            what = "repeats" if f_hz == rows[k - 1][1] else "is below"
-            raise ValueError(f"{where}: frequency {f_hz!r} Hz {what} {rows[k - 1][1]!r} Hz of "
-                             f"line {rows[k - 1][0]}; frequencies must be strictly increasing "
-                             "(sorted, no duplicates)")
-        if magnitude == "abs" and mag <= 0:
-            raise ValueError(f"{path}, line {lineno}, column {cols['mag'] + 1} ('magnitude'): "
-                             f"{mag!r} must be > 0")
+    if f_hz.size < 2:
+        raise ValueError(f"{path}: {f_hz.size} data row(s); at least 2 frequencies are needed")
+    bad = (f_hz <= 0) | np.concatenate([[False], np.diff(f_hz) <= 0])
+    if magnitude == "abs":
+        bad |= mag <= 0
+    if not np.any(bad):
+        return
+    k = int(np.argmax(bad))  # the first bad row; in it, the checks in this order
+    f, lineno = float(f_hz[k]), int(linenos[k])
+    where = f"{path}, line {lineno}, column {cols['f'] + 1} ('f_hz')"
+    if f <= 0:
+        raise ValueError(f"{where}: frequency {f!r} Hz must be > 0")
+    if k and f <= f_hz[k - 1]:
+        before = float(f_hz[k - 1])
+        what = "repeats" if f == before else "is below"
+        raise ValueError(f"{where}: frequency {f!r} Hz {what} {before!r} Hz of line "
+                         f"{int(linenos[k - 1])}; frequencies must be strictly increasing "
+                         "(sorted, no duplicates)")
+    raise ValueError(f"{path}, line {lineno}, column {cols['mag'] + 1} ('magnitude'): "
+                     f"{float(mag[k])!r} must be > 0")
 
 
 def save_frf(frd: ct.FrequencyResponseData, path: Path | str, *, magnitude: str = "abs",
@@ -446,6 +507,31 @@ def _band(data: object, omega_range: object) -> tuple[NDArray, NDArray]:
     return w[keep], h[keep]
 
 
+def _decimated(u: NDArray, n: int) -> NDArray:
+    """Indices of at most ``n`` points spread evenly over ``u`` (log-frequency), ends kept."""
+    at = np.searchsorted(u, np.linspace(u[0], u[-1], n))  # the first point at or above each
+    return np.unique(np.minimum(at, u.size - 1))
+
+
+def _warn_phase_jumps(omega: NDArray, phase: NDArray) -> None:
+    """Warn (:class:`~resetlab.warnings.DataWarning`) where the unwrapped phase steps by about
+    180 deg between neighbours, naming the frequencies."""
+    step = np.diff(phase)
+    jumps = np.flatnonzero(np.abs(step) > _JUMP_RAD)
+    if not jumps.size:
+        return
+    f = rad_to_hz(omega)
+    shown = ", ".join(f"{f[i]:.6g} -> {f[i + 1]:.6g} Hz ({float(rad_to_deg(step[i])):+.1f} deg)"
+                      for i in jumps[:5])
+    more = f" and {jumps.size - 5} more" if jumps.size > 5 else ""
+    warnings.warn(
+        f"the measured phase steps by about 180 deg (more than "
+        f"{float(rad_to_deg(_JUMP_RAD)):.0f}) between neighbouring points at {shown}{more}: a "
+        f"sign flip in the data, or a phase not resolved there (it must change by less than "
+        f"180 deg between neighbours), so the unwrapped phase may be off by 180 deg and the "
+        f"delay estimate wrong (e.g. 0)", DataWarning, stacklevel=3)
+
+
 def estimate_delay(data: ct.FrequencyResponseData, *, omega_range: tuple[float, float] | None
                    = None) -> float:
     """First estimate of a pure delay [s]: the slope of the phase in excess of the minimum phase.
@@ -459,6 +545,14 @@ def estimate_delay(data: ct.FrequencyResponseData, *, omega_range: tuple[float, 
     the right half-plane add excess phase too (a zero at ``z`` looks like a delay
     of ``2/z`` at frequencies well below ``z``), and the extrapolation beyond the band biases the
     minimum phase near its edges: :func:`fit_plant` refines this estimate.
+
+    The exact minimum phase costs ``O(N^2)`` for ``N`` points, so a long file is
+    *decimated* for it: up to 1024 points the result is exact as above; above, the
+    minimum phase is computed from the magnitude at 1024 points spread evenly in
+    log-frequency (the first point at or above each of 1024 log-spaced
+    frequencies) and interpolated linearly in log-frequency to every point, and the
+    line is fitted to the excess phase at all ``N`` points (time and memory
+    ``O(N)`` beyond the fixed part: 10^5 points take a fraction of a second).
 
     Parameters
     ----------
@@ -481,6 +575,14 @@ def estimate_delay(data: ct.FrequencyResponseData, *, omega_range: tuple[float, 
         If ``data`` fails the checks of :func:`as_frd`, or ``omega_range`` is not
         ``0 < low < high`` or keeps fewer than 2 points.
 
+    Warns
+    -----
+    resetlab.warnings.DataWarning
+        Where the unwrapped phase steps by more than 160 deg between neighbouring
+        points (a sign flip in the data, or a phase not resolved there): the unwrapping
+        may be off by 180 deg from there on and the estimate wrong. The message names
+        the frequencies [Hz] and the steps.
+
     Examples
     --------
     A lag with a 1 ms delay:
@@ -493,8 +595,16 @@ def estimate_delay(data: ct.FrequencyResponseData, *, omega_range: tuple[float, 
     1.0
     """
     w, h = _band(data, omega_range)
-    excess = np.unwrap(np.angle(h)) - _minimum_phase(w, np.abs(h))
-    slope = np.polyfit(w, excess, 1)[0]  # excess = c - omega tau
+    phase = np.unwrap(np.angle(h))
+    _warn_phase_jumps(w, phase)
+    mag = np.abs(h)
+    if w.size <= _MIN_PHASE_NODES:
+        minimum = _minimum_phase(w, mag)
+    else:  # decimated for the O(N^2) part (see above)
+        u = np.log(w)
+        keep = _decimated(u, _MIN_PHASE_NODES)
+        minimum = np.interp(u, u[keep], _minimum_phase(w[keep], mag[keep]))
+    slope = np.polyfit(w, phase - minimum, 1)[0]  # excess = c - omega tau
     return max(-float(slope), 0.0)
 
 

@@ -84,11 +84,14 @@ def hosidf(R: ResetElement, omega: ArrayLike, n: int = 1, shaping: ct.LTI | None
     ------
     TypeError
         If ``R`` is not a :class:`~resetlab.reset.ResetElement`, ``omega`` is not
-        numeric or ``shaping`` is not a python-control LTI.
+        real numbers (text, booleans, complex numbers and Python objects are refused)
+        or ``shaping`` is not a python-control LTI.
     ValueError
-        If ``omega`` holds a value that is not finite or not > 0, ``n`` is not an
-        integer >= 1, ``shaping`` is not SISO continuous-time, or ``omega`` hits an
-        eigenvalue of ``A_R`` on the imaginary axis.
+        If ``omega`` holds a value that is not finite, not > 0 or outside
+        :data:`resetlab._validate.FREQUENCY_RANGE`, ``n`` is not an integer >= 1,
+        ``shaping`` is not SISO continuous-time, ``omega`` hits an eigenvalue of
+        ``A_R`` on the imaginary axis, the element has no periodic steady state at a
+        frequency, or ``H_n`` is not finite there (beyond double precision).
 
     Notes
     -----
@@ -129,7 +132,13 @@ def hosidf(R: ResetElement, omega: ArrayLike, n: int = 1, shaping: ct.LTI | None
     if n % 2 == 0:
         return np.zeros(w_in.shape, dtype=complex)
     w = w_in.reshape(-1)
-    return hosidf_at_phase(R, w, trigger_phase(shaping, w), n).reshape(w_in.shape)
+    h = hosidf_at_phase(R, w, trigger_phase(shaping, w), n)
+    bad = ~np.isfinite(h)
+    if np.any(bad):
+        raise ValueError(f"H_{n} is not finite at omega={float(w[bad][0])!r} rad/s "
+                         f"({int(bad.sum())} of {w.size} frequencies): the element's "
+                         "response there is beyond double precision")
+    return h.reshape(w_in.shape)
 
 
 def hosidf_at_phase(R: ResetElement, w: NDArray, phi: NDArray, n: int
@@ -181,9 +190,9 @@ def _hosidf_scalar(R: ResetElement, w: NDArray, phi: NDArray, n: int) -> NDArray
     result is assembled from real arrays (no batched solve, no complex exponential).
     """
     a, b, c, g = float(R.A_R[0, 0]), float(R.B_R[0, 0]), float(R.C_R[0, 0]), float(R.A_rho[0, 0])
-    e = np.exp(np.pi * a / w)
-    jump = g * e  # the half-period map: checked as _check_steady_state checks it
-    with np.errstate(over="ignore", invalid="ignore"):
+    with np.errstate(over="ignore", invalid="ignore"):  # a growing flow: refused just below
+        e = np.exp(np.pi * a / w)
+        jump = g * e  # the half-period map: checked as _check_steady_state checks it
         if not (np.max(np.abs(jump)) <= 1.0 + 1e-9) or np.min(np.abs(jump + 1.0)) < 1e-12:
             _check_steady_state(jump[:, None, None], w)
     w2 = w * w
@@ -221,7 +230,8 @@ def _theta(R: ResetElement, w: NDArray, phi: NDArray, n: int) -> NDArray[np.comp
     delta = eye + e
     delta_r = eye + rho @ e
     big_omega = delta @ (eye - np.linalg.solve(delta_r, rho @ delta))
-    if np.any(np.abs(np.linalg.det(lam)) < 1e-12 * np.abs(wb[:, 0, 0]) ** (2 * R.n_states)):
+    # |det Lambda| < 1e-12 w^(2 n_r), as det(Lambda/w^2): no power of w that could overflow
+    if np.any(np.abs(np.linalg.det(lam / wb**2)) < 1e-12):
         raise ValueError("omega hits an eigenvalue of A_R on the imaginary axis (Lambda singular)")
     drive = (wb * np.cos(phi)[:, None, None] * eye - A * np.sin(phi)[:, None, None])
     v = np.linalg.solve(lam, np.broadcast_to(B, (w.size,) + B.shape))

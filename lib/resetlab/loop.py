@@ -32,7 +32,15 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._crossings import periodic_crossings
 from ._fingerprint import fingerprint
-from ._validate import as_frequencies, count, describe, finite_scalar, harmonic_order, siso_lti
+from ._validate import (
+    as_frequencies,
+    count,
+    describe,
+    finite_scalar,
+    harmonic_order,
+    positive_scalar,
+    siso_lti,
+)
 from .cglp import CgLp
 from .hosidf import hosidf, hosidf_at_phase, trigger_phase
 from .lti import evaluate
@@ -184,10 +192,44 @@ def _block(value: object, name: str) -> ct.LTI | None:
                     f"number or None; got {describe(value)}")
 
 
+def _identically_zero(block: ct.LTI | None) -> bool:
+    """True if ``block`` is the zero system: a zero numerator, a state space whose ``D`` and
+    Markov parameters ``C A^k B`` are all exactly 0 (``C = 0`` or ``B = 0`` among them), or
+    measured data that are 0 at every frequency."""
+    if block is None:
+        return False
+    if isinstance(block, ct.FrequencyResponseData):
+        return bool(np.all(np.asarray(block.frdata) == 0))
+    if isinstance(block, ct.TransferFunction):
+        return bool(np.all(np.asarray(block.num[0][0]) == 0))
+    ss = ct.ss(block)
+    if np.any(ss.D != 0):
+        return False
+    v = ss.B
+    for _ in range(ss.nstates):
+        if np.any(ss.C @ v != 0):
+            return False
+        v = ss.A @ v
+    return True
+
+
+#: Why a zero block is refused: it makes every reset impossible, silently.
+_ZERO_BLOCKS = {
+    "shaping": "shaping is identically zero (C_s = 0): the reset trigger C_s e_r is then 0 at "
+               "all times and the reset element never resets; give shaping=None for the "
+               "trigger e_r itself",
+    "c_pre": "c_pre is identically zero (C_pre = 0): the reset element's input e_r = C_pre e "
+             "and its trigger are then 0 at all times, so it never resets (and nothing of "
+             "the error reaches the controller); give c_pre=None for C_pre = 1",
+}
+
+
 class _Block:
     """A controller block attribute of a loop: whatever is assigned goes through
     :func:`_block` (a number becomes a static-gain transfer function; anything else that
-    is not a SISO continuous-time system or None is refused, naming the block)."""
+    is not a SISO continuous-time system or None is refused, naming the block). An
+    identically zero ``shaping``, or ``c_pre`` of a loop with a reset element, is refused:
+    the trigger would be 0 at all times (:data:`_ZERO_BLOCKS`)."""
 
     def __set_name__(self, owner, name: str) -> None:
         self.name, self.key = name, f"_{name}"
@@ -196,7 +238,11 @@ class _Block:
         return self if obj is None else obj.__dict__.get(self.key)
 
     def __set__(self, obj, value) -> None:
-        obj.__dict__[self.key] = _block(value, self.name)
+        block = _block(value, self.name)
+        if self.name in _ZERO_BLOCKS and _identically_zero(block) and (
+                self.name == "shaping" or getattr(obj, "reset", None) is not None):
+            raise ValueError(_ZERO_BLOCKS[self.name])
+        obj.__dict__[self.key] = block
 
 
 def _frd_range(blocks) -> tuple[float, float]:
@@ -248,7 +294,10 @@ class ResetLoop:
         If a block is not a python-control system, a number or None, ``plant`` is
         not a plant, or ``reset`` is neither a ResetElement nor a CgLp.
     ValueError
-        If a block is not SISO continuous-time, or ``shaping`` is given without ``reset``.
+        If a block is not SISO continuous-time, ``shaping`` is given without ``reset``,
+        or the reset trigger ``C_s C_pre e`` would be identically zero (a ``shaping`` of
+        0, or a ``c_pre`` of 0 with a reset element: it would never reset; the message
+        names the block, here and when such a block is assigned later).
     UnstableLoopError
         With ``check_stability``, if the base-linear closed loop is unstable.
 
@@ -946,7 +995,9 @@ class ResetLoop:
         Raises
         ------
         ValueError
-            As :meth:`theta_n`.
+            As :meth:`theta_n`; and if ``omega`` does not span the base-linear loop's
+            crossover (from half its first crossing of ``|L_bl| = 1`` to twice its last),
+            which the certificate depends on: the message says what is missing.
 
         Notes
         -----
@@ -976,7 +1027,8 @@ class ResetLoop:
         stable = None
         if not any(isinstance(b, ct.FrequencyResponseData) for b in self.blocks):
             stable = self._base_linear_stable()
-        return reset_stability(w, theta, base_linear_stable=stable)
+        return reset_stability(w, theta, base_linear_stable=stable,
+                               loop_gain=self.base_linear_open_loop(w))
 
     def _realisation(self, block, name: str) -> ct.StateSpace:
         if isinstance(block, ct.FrequencyResponseData):
@@ -1048,7 +1100,7 @@ class ResetLoop:
         Parameters
         ----------
         tol : float
-            Relative margin [-]: a pole ``p`` counts as unstable if
+            Relative margin [-], finite and >= 0: a pole ``p`` counts as unstable if
             ``Re p >= -tol max(|p|, 1)``.
 
         Raises
@@ -1056,13 +1108,16 @@ class ResetLoop:
         UnstableLoopError
             If a pole is in (or within ``tol`` of) the closed right half-plane.
         TypeError
-            If the plant has no realisation.
+            If the plant has no realisation, or ``tol`` is not a real number.
+        ValueError
+            If ``tol`` is not finite or negative (a NaN would pass every pole).
 
         Warns
         -----
         UserWarning
             If a block is frequency-response data (nothing is checked).
         """
+        tol = positive_scalar(tol, "tol", unit="-", allow_zero=True)
         frd = [n for n, b in zip(("plant", "damping", "c_pre", "c_par", "c_pos", "shaping"),
                                  self.blocks, strict=True)
                if isinstance(b, ct.FrequencyResponseData)]
@@ -1111,7 +1166,8 @@ class DualLoop(ResetLoop):
         :class:`~resetlab.reset.ResetElement` or CgLp; with ``check_stability``, if
         the plant has no realisation.
     ValueError
-        If a block is not SISO continuous-time, or ``shaping`` is given without ``reset``.
+        If a block is not SISO continuous-time, ``shaping`` is given without ``reset``,
+        or ``shaping`` is identically zero (the element would never reset).
     UnstableLoopError
         With ``check_stability``, if the base-linear closed loop is unstable.
 

@@ -33,10 +33,11 @@ Blocks: ``{"type": "tf", "num": [...], "den": [...]}`` (descending powers of ``s
 rad/s); ``{"type": "ss", "A", "B", "C", "D"}`` (lists of rows); ``{"type": "frd", "omega":
 [...], "re": [...], "im": [...]}`` (measured data, ``omega`` [rad/s] strictly increasing, as
 :func:`resetlab.frf.as_frd` takes it). Every field is required and no other is allowed;
-numbers are finite. Loading refuses a wrong schema or kind, a missing, unknown or duplicated
-field, a value that is not a finite number, a matrix of the wrong shape, and a file that is
-not UTF-8 JSON, with a ``ValueError`` naming the file, the field (``reset.A_R[0][1]``) and
-the value.
+numbers are finite and at most 1e150 in magnitude (:data:`MAX_MAGNITUDE`). Loading refuses a
+wrong schema or kind, a missing, unknown or duplicated field, a value that is not such a
+number, a matrix of the wrong shape, and a file that is not UTF-8 JSON, is larger than 64 MiB
+or nests more than 64 levels (:mod:`resetlab._files`), with a ``ValueError`` naming the file,
+the field (``reset.A_R[0][1]``) and the value (or the byte's offset).
 """
 
 from __future__ import annotations
@@ -44,20 +45,21 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import sys
 from pathlib import Path
 
 import control as ct
 import numpy as np
 from numpy.typing import NDArray
 
-from ._files import write_text
+from ._files import parse_json, read_user_text, write_text
 from ._validate import describe
 from .frf import as_frd
 from .loop import DualLoop, ResetLoop, UnstableLoopError
 from .plant import ModalPlant
 from .reset import ResetElement
 
-__all__ = ["SCHEMA", "load_loop", "loop_from_dict", "loop_to_dict", "save_loop"]
+__all__ = ["SCHEMA", "MAX_MAGNITUDE", "load_loop", "loop_from_dict", "loop_to_dict", "save_loop"]
 
 #: The schema (and version) this module reads and writes.
 SCHEMA = "resetlab.loop/1"
@@ -68,6 +70,11 @@ _KINDS = {"ResetLoop": ResetLoop, "DualLoop": DualLoop}
 _FIELDS = {"tf": ("num", "den"), "ss": ("A", "B", "C", "D"), "frd": ("omega", "re", "im"),
            "element": ("A_R", "B_R", "C_R", "D_R", "A_rho")}
 _MODAL = tuple(f.name for f in dataclasses.fields(ModalPlant))
+#: Largest magnitude of a number of a loop file: the product of two stays a finite double
+#: (1e300 < 1.8e308), as the loop's arithmetic (series connections, closing the loop) needs;
+#: the coefficients of a physical block are far below it (a 20th-order polynomial in s
+#: [rad/s] with roots at 1e6 rad/s has coefficients up to about 1e125).
+MAX_MAGNITUDE = 1e150
 
 
 # -- writing ----------------------------------------------------------------------------------
@@ -242,13 +249,20 @@ def _object(data: object, path: str, kind: str) -> dict:
 def _number(value: object, path: str) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise _bad(path, "must be a number", value)
-    try:
-        out = float(value)
-    except OverflowError:  # an integer beyond the largest float
-        out = math.inf
-    if not math.isfinite(out):
+    if isinstance(value, float) and not math.isfinite(value):
         raise _bad(path, "must be a finite number", value)
-    return out
+    if isinstance(value, int) and abs(value) > 10**20:
+        digits = f"an integer of {len(str(abs(value)))} digits"
+        if abs(value) > sys.float_info.max:  # beyond any double
+            raise ValueError(f"{path}: must be a finite number (a double reaches 1.8e308); "
+                             f"got {digits}")
+        if abs(value) > MAX_MAGNITUDE:
+            raise ValueError(f"{path}: must be at most 1e150 in magnitude (the product of two "
+                             f"numbers must stay a finite double); got {digits}")
+    if abs(value) > MAX_MAGNITUDE:
+        raise _bad(path, "must be at most 1e150 in magnitude (the product of two numbers must "
+                         "stay a finite double)", value)
+    return float(value)
 
 
 def _vector(value: object, path: str, size: int | None = None) -> NDArray[np.float64]:
@@ -391,8 +405,9 @@ def loop_from_dict(data: dict, plant: object = None, source: str = "loop data", 
     ------
     ValueError
         Naming ``source``, the field and its value: a wrong schema or kind, a missing or
-        unknown field, a value that is not a finite number, a matrix of the wrong shape,
-        no plant saved and none given, or a block the loop refuses.
+        unknown field, a value that is not a finite number or above 1e150 in magnitude
+        (:data:`MAX_MAGNITUDE`), a matrix of the wrong shape, no plant saved and none
+        given, or a block the loop refuses.
     resetlab.loop.UnstableLoopError
         With ``check_stability``, if the base-linear closed loop is unstable.
     TypeError
@@ -458,8 +473,9 @@ def load_loop(path: str | Path, plant: object = None, *, check_stability: bool =
     FileNotFoundError
         If ``path`` does not exist.
     ValueError
-        Naming the path: the file is not UTF-8 or not JSON, or has a duplicated field,
-        or as :func:`loop_from_dict`.
+        Naming the path: the file is larger than 64 MiB, not UTF-8 (the byte's offset
+        named), not JSON, nests lists and objects more than 64 levels deep, or has a
+        duplicated field, or as :func:`loop_from_dict`.
     resetlab.loop.UnstableLoopError
         With ``check_stability``, if the base-linear closed loop is unstable.
     TypeError
@@ -486,16 +502,9 @@ def load_loop(path: str | Path, plant: object = None, *, check_stability: bool =
     True
     """
     path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"no loop file at {path}")
+    text = read_user_text(path, "loop file")  # FileContentError (a ValueError) names the path
     try:
-        text = path.read_bytes().decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise ValueError(f"{path}: not UTF-8 text ({exc})") from None
-    try:
-        data = json.loads(text, object_pairs_hook=_no_duplicates, parse_constant=_no_constant)
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{path}: not valid JSON ({exc})") from None
-    except ValueError as exc:  # from the two hooks
+        data = parse_json(text, object_pairs_hook=_no_duplicates, parse_constant=_no_constant)
+    except ValueError as exc:  # not JSON, nested too deeply, or from the two hooks
         raise ValueError(f"{path}: {exc}") from None
     return loop_from_dict(data, plant, str(path), check_stability=check_stability)

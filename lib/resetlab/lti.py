@@ -16,7 +16,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import least_squares
 
-from ._validate import as_frequencies, finite_scalar, positive_scalar, siso_lti
+from ._validate import (
+    as_frequencies,
+    finite_scalar,
+    frequency,
+    numeric_array,
+    positive_scalar,
+    siso_lti,
+)
 
 __all__ = [
     "pi_controller",
@@ -56,10 +63,14 @@ def evaluate(sys: object, omega: ArrayLike) -> NDArray[np.complex128]:
     Raises
     ------
     TypeError
-        If ``sys`` is neither an LTI system nor callable, or ``omega`` is not numeric.
+        If ``sys`` is neither an LTI system nor callable, ``omega`` is not real numbers
+        (text, booleans, complex numbers and Python objects are refused), or ``sys``
+        returns something other than numbers.
     ValueError
-        If ``omega`` holds a value that is not finite or not > 0, or (measured
-        data) lies outside the measured range.
+        If ``omega`` holds a value that is not finite, not > 0 or outside
+        :data:`resetlab._validate.FREQUENCY_RANGE`, (measured data) lies outside the
+        measured range, or ``sys(j omega)`` is not finite (a pole on the imaginary
+        axis, or a response beyond double precision).
 
     Notes
     -----
@@ -77,9 +88,19 @@ def evaluate(sys: object, omega: ArrayLike) -> NDArray[np.complex128]:
     w = as_frequencies(omega)
     if isinstance(sys, ct.FrequencyResponseData):
         return frd_response(sys, w)
-    if callable(sys):  # python-control LTI objects and plant objects alike
-        return np.asarray(sys(1j * w), dtype=complex).reshape(w.shape)
-    raise TypeError(f"sys must be a python-control LTI or callable; got {type(sys).__name__}")
+    if not callable(sys):  # python-control LTI objects and plant objects alike are
+        raise TypeError(f"sys must be a python-control LTI or callable; got "
+                        f"{type(sys).__name__}")
+    s = 1j * w.reshape(-1)  # python-control evaluates 1-D lists only; any shape here
+    with np.errstate(all="ignore"):  # an overflow or a pole on the axis: refused below
+        h = sys(s, warn_infinite=False) if isinstance(sys, ct.LTI) else sys(s)
+    h = numeric_array(h, "sys(j omega)", "complex numbers", complex_ok=True).reshape(w.shape)
+    bad = ~np.isfinite(h)
+    if np.any(bad):
+        raise ValueError(f"sys(j omega) is not finite at omega={float(w[bad].flat[0])!r} rad/s "
+                         f"({int(bad.sum())} of {w.size} frequencies): a pole on the imaginary "
+                         "axis, or a response beyond double precision there")
+    return h
 
 
 def frd_response(data: ct.FrequencyResponseData, omega: ArrayLike) -> NDArray[np.complex128]:
@@ -103,6 +124,8 @@ def frd_response(data: ct.FrequencyResponseData, omega: ArrayLike) -> NDArray[np
 
     Raises
     ------
+    TypeError
+        If ``omega`` is not real numbers (text, booleans, complex numbers, Python objects).
     ValueError
         If a frequency lies outside the measured range (or is not finite and > 0).
 
@@ -131,6 +154,15 @@ def frd_response(data: ct.FrequencyResponseData, omega: ArrayLike) -> NDArray[np
     return mag * np.exp(1j * ph)
 
 
+def _tf(num: list[float], den: list[float], what: str) -> ct.TransferFunction:
+    """``control.tf(num, den)``, its coefficients checked finite (each argument can be, and
+    a product of two overflow: a gain of 1e300 at a corner of 1e10 rad/s)."""
+    if not all(np.isfinite(c) for c in (*num, *den)):
+        raise ValueError(f"{what} has coefficients beyond double precision (num {num!r}, den "
+                         f"{den!r}); its arguments are out of any useful range")
+    return ct.tf(num, den)
+
+
 def pi_controller(k_p: float, omega_i: float) -> ct.TransferFunction:
     """PI controller ``k_p (1 + omega_i/s)`` (paper Eq. 14).
 
@@ -151,7 +183,8 @@ def pi_controller(k_p: float, omega_i: float) -> ct.TransferFunction:
     TypeError
         If an argument is not a real number.
     ValueError
-        If ``k_p`` is not finite or ``omega_i`` is not > 0.
+        If ``k_p`` is not finite, ``omega_i`` is not > 0 or outside
+        :data:`resetlab._validate.FREQUENCY_RANGE`, or ``k_p omega_i`` overflows.
 
     Examples
     --------
@@ -162,8 +195,8 @@ def pi_controller(k_p: float, omega_i: float) -> ct.TransferFunction:
     (2-2j)
     """
     k_p = finite_scalar(k_p, "k_p")
-    omega_i = positive_scalar(omega_i, "omega_i")
-    return ct.tf([k_p, k_p * omega_i], [1.0, 0.0])
+    omega_i = frequency(omega_i, "omega_i")
+    return _tf([k_p, k_p * omega_i], [1.0, 0.0], f"pi_controller({k_p!r}, {omega_i!r})")
 
 
 def notch(omega_n: float, q_num: float, q_den: float) -> ct.TransferFunction:
@@ -189,7 +222,9 @@ def notch(omega_n: float, q_num: float, q_den: float) -> ct.TransferFunction:
     TypeError
         If an argument is not a real number.
     ValueError
-        If an argument is not > 0.
+        If an argument is not > 0, ``omega_n`` is outside
+        :data:`resetlab._validate.FREQUENCY_RANGE`, or a coefficient overflows (a
+        quality factor too small).
 
     Examples
     --------
@@ -198,10 +233,12 @@ def notch(omega_n: float, q_num: float, q_den: float) -> ct.TransferFunction:
     >>> np.abs(evaluate(notch(100.0, 40.0, 5.0), [1e-3, 100.0, 1e6])).round(6).tolist()
     [1.0, 0.125, 1.0]
     """
-    w = positive_scalar(omega_n, "omega_n")
+    w = frequency(omega_n, "omega_n")
     q1 = positive_scalar(q_num, "q_num", unit="-")
     q2 = positive_scalar(q_den, "q_den", unit="-")
-    return ct.tf([1.0 / w**2, 1.0 / (q1 * w), 1.0], [1.0 / w**2, 1.0 / (q2 * w), 1.0])
+    with np.errstate(all="ignore"):  # a Q so small that 1/(Q w) overflows: refused by _tf
+        a2, a1, b1 = (float(np.divide(1.0, x)) for x in (w * w, q1 * w, q2 * w))
+    return _tf([a2, a1, 1.0], [a2, b1, 1.0], f"notch({w!r}, {q1!r}, {q2!r})")
 
 
 def lowpass(omega_lpf: float) -> ct.TransferFunction:
@@ -221,9 +258,9 @@ def lowpass(omega_lpf: float) -> ct.TransferFunction:
     TypeError
         If ``omega_lpf`` is not a real number.
     ValueError
-        If ``omega_lpf`` is not > 0.
+        If ``omega_lpf`` is not > 0 or outside :data:`resetlab._validate.FREQUENCY_RANGE`.
     """
-    w = positive_scalar(omega_lpf, "omega_lpf")
+    w = frequency(omega_lpf, "omega_lpf")
     return ct.tf([w], [1.0, w])
 
 
@@ -247,10 +284,10 @@ def lead_lag(omega_l: float, omega_f: float) -> ct.TransferFunction:
     TypeError
         If an argument is not a real number.
     ValueError
-        If an argument is not > 0.
+        If an argument is not > 0 or outside :data:`resetlab._validate.FREQUENCY_RANGE`.
     """
-    wl = positive_scalar(omega_l, "omega_l")
-    wf = positive_scalar(omega_f, "omega_f")
+    wl = frequency(omega_l, "omega_l")
+    wf = frequency(omega_f, "omega_f")
     return ct.tf([1.0 / wl, 1.0], [1.0 / wf, 1.0])
 
 
@@ -274,7 +311,8 @@ def nrc(k: float, omega_a: float) -> ct.TransferFunction:
     TypeError
         If an argument is not a real number.
     ValueError
-        If ``k`` is not finite or ``omega_a`` is not > 0.
+        If ``k`` is not finite, ``omega_a`` is not > 0 or outside
+        :data:`resetlab._validate.FREQUENCY_RANGE`, or ``k omega_a`` overflows.
 
     Notes
     -----
@@ -294,8 +332,8 @@ def nrc(k: float, omega_a: float) -> ct.TransferFunction:
     [90.0]
     """
     k = finite_scalar(k, "k")
-    w = positive_scalar(omega_a, "omega_a")
-    return ct.tf([k, -k * w], [1.0, w])
+    w = frequency(omega_a, "omega_a")
+    return _tf([k, -k * w], [1.0, w], f"nrc({k!r}, {w!r})")
 
 
 def nrc_gain(dc_gain: float, gamma: float = 1.0) -> float:
@@ -348,7 +386,8 @@ class FractionalLeadLag:
     TypeError
         If an argument is not a real number.
     ValueError
-        If a corner is not > 0, ``omega_H <= omega_L`` or ``lam`` is not finite.
+        If a corner is not > 0 or outside :data:`resetlab._validate.FREQUENCY_RANGE`,
+        ``omega_H <= omega_L`` or ``lam`` is not finite.
 
     Examples
     --------
@@ -363,8 +402,8 @@ class FractionalLeadLag:
     lam: float
 
     def __post_init__(self) -> None:
-        wl = positive_scalar(self.omega_L, "omega_L")
-        wh = positive_scalar(self.omega_H, "omega_H")
+        wl = frequency(self.omega_L, "omega_L")
+        wh = frequency(self.omega_H, "omega_H")
         if wh <= wl:
             raise ValueError(f"omega_H must be > omega_L; got omega_H={wh!r}, omega_L={wl!r}")
         finite_scalar(self.lam, "lam")
@@ -381,8 +420,13 @@ class FractionalLeadLag:
         -------
         ndarray of complex
             The shape of ``s``.
+
+        Raises
+        ------
+        TypeError
+            If ``s`` is not complex or real numbers (text, booleans, Python objects).
         """
-        s = np.asarray(s, dtype=complex)
+        s = numeric_array(s, "s", "complex numbers", complex_ok=True)
         return ((1 + s / self.omega_L) / (1 + s / self.omega_H)) ** self.lam
 
     def default_band(self) -> tuple[float, float]:
@@ -439,10 +483,11 @@ def fractional_lead_lag(omega_L: float, omega_H: float, lam: float) -> Fractiona
 
     Raises
     ------
-    ValueError
+    TypeError, ValueError
         As :class:`FractionalLeadLag`.
     """
-    return FractionalLeadLag(float(omega_L), float(omega_H), float(lam))
+    return FractionalLeadLag(*(finite_scalar(v, n) for v, n in
+                               ((omega_L, "omega_L"), (omega_H, "omega_H"), (lam, "lam"))))
 
 
 @dataclass(frozen=True)
@@ -469,7 +514,7 @@ class RationalFit:
 
 
 def _check_band(band: tuple[float, float]) -> tuple[float, float]:
-    lo, hi = (positive_scalar(b, "band") for b in band)
+    lo, hi = (frequency(b, "band") for b in band)
     if hi <= lo:
         raise ValueError(f"band must be (low, high) with high > low [rad/s]; got {band!r}")
     return lo, hi
@@ -512,6 +557,9 @@ def fit_rational(omega: ArrayLike, response: ArrayLike, order: int = 2) -> Ratio
 
     Raises
     ------
+    TypeError
+        If ``omega`` is not real numbers or ``response`` not complex or real numbers
+        (text, booleans and Python objects are refused).
     ValueError
         If ``omega`` is not finite and > 0, ``response`` is not finite and non-zero,
         or ``order`` is not an integer in 1..8.
@@ -532,10 +580,7 @@ def fit_rational(omega: ArrayLike, response: ArrayLike, order: int = 2) -> Ratio
     [1.0, 0.4, 4.0]
     """
     w = as_frequencies(omega)
-    try:
-        h = np.asarray(response, dtype=complex)
-    except (TypeError, ValueError):
-        raise TypeError(f"response must be complex numbers; got {response!r}") from None
+    h = numeric_array(response, "response", "complex numbers", complex_ok=True)
     if h.size != w.size:
         raise ValueError(f"response must have omega's {w.size} points; got {h.size}")
     h = h.reshape(w.shape)

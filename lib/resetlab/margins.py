@@ -29,7 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import brentq
 
-from ._validate import as_frequencies, positive_scalar
+from ._validate import as_frequencies, finite_scalar, numeric_array, positive_scalar
 from .signals import sign_changes
 from .units import db_to_mag, mag_to_db
 
@@ -77,7 +77,8 @@ def _grid(omega: ArrayLike) -> NDArray[np.float64]:
 
 def _samples(w: NDArray, values: ArrayLike | Response, name: str) -> NDArray[np.complex128]:
     v = values(w) if callable(values) else values
-    out = np.asarray(v, dtype=complex).reshape(-1)
+    out = numeric_array(v, name, "complex numbers (a response on omega)",
+                        complex_ok=True).reshape(-1)
     if out.shape != w.shape:
         raise ValueError(f"{name} must have omega's {w.size} points; got {out.size}")
     if not np.all(np.isfinite(out)) or np.any(out == 0):
@@ -198,6 +199,9 @@ def crossover(omega: ArrayLike, L: ArrayLike | Response) -> float:
 
     Raises
     ------
+    TypeError
+        If ``omega`` is not real numbers, or ``L`` not complex or real numbers (text,
+        booleans and Python objects are refused).
     ValueError
         If the grid is not strictly increasing, ``L`` is not finite and non-zero
         on it, or ``|L|`` does not cross 0 dB on the grid.
@@ -237,6 +241,9 @@ def loop_margins(omega: ArrayLike, L: ArrayLike | Response, T: ArrayLike | Respo
 
     Raises
     ------
+    TypeError
+        If ``omega`` is not real numbers, or ``L`` or ``T`` not complex or real numbers (text,
+        booleans and Python objects are refused).
     ValueError
         If the grid is not strictly increasing, does not hold the 0 dB crossing
         of ``|L|``, ``L`` or ``T`` is not finite and non-zero on it, or ``|T|``
@@ -314,6 +321,9 @@ def bandwidth(omega: ArrayLike, T: ArrayLike | Response, band_db: float = 3.0) -
 
     Raises
     ------
+    TypeError
+        If ``band_db`` is not a real number, ``omega`` is not real numbers, or ``T``
+        not complex or real numbers (text, booleans and Python objects are refused).
     ValueError
         If the grid is not strictly increasing, ``T`` is not finite and non-zero on
         it, ``band_db`` is not > 0, or ``|T|`` starts outside the band or never
@@ -383,9 +393,12 @@ def max_admissible_gain(omega: NDArray, L: NDArray, pm_min: float, gm_min: float
 
     Raises
     ------
+    TypeError
+        If ``omega`` is not real numbers, ``L`` not complex or real numbers (text,
+        booleans and Python objects are refused), or a bound not a real number.
     ValueError
-        If the grid is not strictly increasing or ``L`` is not finite and non-zero
-        on it.
+        If the grid is not strictly increasing, ``L`` is not finite and non-zero
+        on it, ``pm_min`` or ``gm_min`` is not finite, or ``c_max`` is not > 1.
 
     Examples
     --------
@@ -406,6 +419,10 @@ def max_admissible_gain(omega: NDArray, L: NDArray, pm_min: float, gm_min: float
     w = _grid(omega)
     x = np.log(w)
     Lv = _samples(w, L, "L")
+    pm_min, gm_min = finite_scalar(pm_min, "pm_min"), finite_scalar(gm_min, "gm_min")
+    c_max = positive_scalar(c_max, "c_max", unit="-")
+    if c_max <= 1.0:
+        raise ValueError(f"c_max must be > 1 (the scan covers [1/c_max, c_max]); got {c_max!r}")
     lm = np.log(np.abs(Lv))
     ph = np.unwrap(np.angle(Lv))
     pcs = np.array(phase_crossovers(x, ph, -np.inf))  # independent of c
@@ -479,8 +496,10 @@ def max_gain_with_s_peak(omega: NDArray, L: NDArray, pm_min: float, gm_min: floa
 
     Raises
     ------
-    ValueError
+    TypeError
         As :func:`max_admissible_gain`.
+    ValueError
+        As :func:`max_admissible_gain`; also if ``s_peak_max`` is not > 0.
 
     Examples
     --------
@@ -499,7 +518,9 @@ def max_gain_with_s_peak(omega: NDArray, L: NDArray, pm_min: float, gm_min: floa
     def s_peak(gain: float) -> float:
         return float(np.max(np.abs(1.0 / (1.0 + gain * L))))
 
+    s_peak_max = positive_scalar(s_peak_max, "s_peak_max", unit="-")
     c = max_admissible_gain(omega, L, pm_min, gm_min)
+    L = _samples(_grid(omega), L, "L")  # an array (a list would not scale by the gain)
     if c <= 0:
         return 0.0, ""
     if s_peak(c) <= s_peak_max:

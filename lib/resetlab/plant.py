@@ -46,7 +46,7 @@ import control as ct
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._files import write_text
+from ._files import parse_json, read_user_text, write_text
 from ._validate import (
     as_frequencies,
     count,
@@ -57,6 +57,31 @@ from ._validate import (
 )
 
 __all__ = ["Mode", "ModalPlant", "DelayedPlant", "load_plant", "save_plant", "plant_from_json"]
+
+#: Bounds of the numbers of plant data read by :meth:`ModalPlant.from_dict` (a plant file):
+#: ``field -> (low, high, unit, why)`` for the magnitude of a non-zero value (``zeta`` only
+#: against a huge integer here: :class:`Mode` bounds it to (0, 1), with its own message).
+#: Beyond them no plant of a reset controller lies, and the arithmetic of the analysis (the
+#: modes' ``omega^2``, the Pade approximation of the delay, products of gains) would leave
+#: the doubles' range or their precision; a value outside is a slip, refused by field.
+_DATA_BOUNDS = {
+    "gain": (0.0, 1e15, "", "a static gain above 1e15 in any unit of output per volt"),
+    "delay": (0.0, 1e3, "s", "a pure delay above 1000 s"),
+    "omega_lag": (1e-6, 1e10, "rad/s", "a corner outside 1e-6 rad/s .. 1e10 rad/s (1.6 GHz)"),
+    "omega": (1e-6, 1e10, "rad/s", "a mode outside 1e-6 rad/s .. 1e10 rad/s (1.6 GHz)"),
+    "residue": (1e-15, 1e15, "", "a residue outside 1e-15 .. 1e15"),
+    "zeta": (0.0, 1e15, "", "a damping ratio of that size: 0 < zeta < 1"),  # Mode: (0, 1)
+}
+
+
+def _short(x: float) -> str:
+    """``1e15``, ``1e-6``, ``1000``: a bound as it is written in the docs."""
+    return f"{x:g}".replace("e+", "e").replace("e-0", "e-").replace("e0", "e")
+
+
+#: Most modes plant data may hold: a model of measured data has a handful (the calibrated
+#: stage three); thousands would make every evaluation and realisation slow.
+_MAX_MODES = 64
 
 
 @dataclass(frozen=True)
@@ -388,7 +413,12 @@ class ModalPlant(_DelayedResponse):
         Raises
         ------
         ValueError
-            If a key is missing or a value is malformed or out of range.
+            If a key is missing or a value is malformed or out of range: every number
+            must be finite and within bounds no plant reaches (``gain`` and residues at
+            most 1e15, ``delay`` at most 1000 s, ``omega_lag`` and a mode's ``omega`` in
+            1e-6 .. 1e10 rad/s, or a mode's ``omega`` 0; a residue at least 1e-15), and
+            ``modes`` holds at most 64 modes; the message names the field, the value and
+            the bound.
         """
         if not isinstance(data, dict):
             raise ValueError(f"malformed plant data: must be a mapping; "
@@ -401,13 +431,30 @@ class ModalPlant(_DelayedResponse):
         def number(key: str, value: object) -> float:
             if isinstance(value, bool) or not isinstance(value, int | float):
                 raise ValueError(f"malformed plant data: field {key!r} must be a number; "
-                                 f"got {value!r}")
+                                 f"got {describe(value)}")
+            if isinstance(value, float) and not np.isfinite(value):
+                raise ValueError(f"malformed plant data: field {key!r} must be a finite "
+                                 f"number; got {value!r}")
+            bound = _DATA_BOUNDS[key.rsplit(".", 1)[-1]]
+            if value != 0 and not bound[0] <= abs(value) <= bound[1]:
+                low, high, unit, why = bound  # compared exactly, an int of any size too
+                limit = f"at most {_short(high)}" if abs(value) > high else \
+                    f"at least {_short(low)}"
+                shown = describe(value) if isinstance(value, float) or abs(value) < 10**20 \
+                    else f"an integer of {len(str(abs(value)))} digits"
+                raise ValueError(f"malformed plant data: field {key!r} must be {limit}"
+                                 f"{' ' + unit if unit else ''} in magnitude (no plant has "
+                                 f"{why}); got {shown}")
             return float(value)
 
         modes = data["modes"]
         if not isinstance(modes, list) or not modes:
             raise ValueError(f"malformed plant data: field 'modes' must be a non-empty list; "
-                             f"got {modes!r}")
+                             f"got {describe(modes)}")
+        if len(modes) > _MAX_MODES:
+            raise ValueError(f"malformed plant data: field 'modes' holds {len(modes)} modes; at "
+                             f"most {_MAX_MODES} are read (a model of measured data has a "
+                             f"handful)")
         parsed = []
         for i, m in enumerate(modes):
             if not isinstance(m, dict) or set(m) != {"omega", "zeta", "residue"}:
@@ -545,12 +592,12 @@ def load_plant(path: Path | str) -> ModalPlant:
     FileNotFoundError
         If ``path`` does not exist.
     ValueError
-        If the file is not valid JSON or does not describe a plant (the message names the path).
+        Naming the path: the file is larger than 64 MiB, not UTF-8 (the byte's offset
+        named), not valid JSON, nested more than 64 levels, or does not describe a plant
+        (as :meth:`ModalPlant.from_dict`, the field named).
     """
     path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"no plant data at {path}")
-    return plant_from_json(path.read_text(), str(path))
+    return plant_from_json(read_user_text(path, "plant data"), str(path))
 
 
 def plant_from_json(text: str, where: str = "plant data") -> ModalPlant:
@@ -570,12 +617,18 @@ def plant_from_json(text: str, where: str = "plant data") -> ModalPlant:
     Raises
     ------
     ValueError
-        If the text is not valid JSON or does not describe a plant.
+        Starting with ``where``: the text is not valid JSON, nests lists and objects more
+        than 64 levels deep, or does not describe a plant (:meth:`ModalPlant.from_dict`).
+    TypeError
+        If ``text`` or ``where`` is not a string.
     """
+    if not isinstance(text, str) or not isinstance(where, str):
+        raise TypeError(f"text and where must be strings; got {type(text).__name__} and "
+                        f"{type(where).__name__}")
     try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{where}: not valid JSON ({exc})") from None
+        data = parse_json(text)
+    except ValueError as exc:  # not JSON, or nested more than 64 levels
+        raise ValueError(f"{where}: {exc}") from None
     if not isinstance(data, dict):
         raise ValueError(f"{where}: must hold a JSON object; got {type(data).__name__}")
     try:

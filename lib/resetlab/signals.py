@@ -23,7 +23,9 @@ from ._validate import (
     describe,
     finite_scalar,
     harmonic_order,
+    numeric_array,
     positive_scalar,
+    sample_counts,
 )
 from .units import hz_to_rad, rad_to_hz
 
@@ -49,16 +51,20 @@ SIGNALS = ("r", "e", "e_s", "u", "u_r", "y")
 
 
 def _finite_1d(x: ArrayLike, name: str) -> NDArray[np.float64]:
-    try:
-        a = np.asarray(x, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name} must be an array of real numbers; got {describe(x)}") from exc
+    a = numeric_array(x, name, "an array of real numbers")
     if a.ndim != 1 or a.size == 0:
         raise ValueError(f"{name} must be a non-empty 1-D array; got shape {a.shape}")
     if not np.all(np.isfinite(a)):
         bad = int(np.flatnonzero(~np.isfinite(a))[0])
         raise ValueError(f"{name} must be finite; got {float(a[bad])!r} at index {bad}")
     return a
+
+
+def _binary_exponent(a: NDArray[np.float64]) -> int:
+    """The exponent ``e`` with ``max |a| 2^-e`` in [0.5, 1) (0 for all zeros): ``ldexp(a, -e)``
+    is exact (no rounding: a change of exponent), and neither its squares nor its sums
+    overflow. ``2^-e`` itself may not be a float (subnormal ``a``), so use ``np.ldexp``."""
+    return math.frexp(float(np.max(np.abs(a))))[1]
 
 
 def rms(x: ArrayLike) -> float:
@@ -77,7 +83,7 @@ def rms(x: ArrayLike) -> float:
     Raises
     ------
     TypeError
-        If ``x`` is not numeric.
+        If ``x`` is not real numbers (text, booleans, complex numbers, Python objects).
     ValueError
         If ``x`` is not a non-empty 1-D array of finite values.
 
@@ -85,14 +91,26 @@ def rms(x: ArrayLike) -> float:
     --------
     rms_over_periods : the RMS over the last whole periods of a run.
 
+    Notes
+    -----
+    ``x`` is scaled by a power of two that brings ``max |x|`` into [0.5, 1) before it is
+    squared, and the result scaled back (as BLAS ``nrm2`` and so ``scipy.linalg.norm``
+    scale to avoid the overflow of the squares): exact, the same bits as without it
+    wherever the squares neither over- nor underflow, and finite and right for any
+    finite ``x`` (1e200 or 5e-324 alike).
+
     Examples
     --------
     >>> from resetlab.signals import rms
     >>> rms([1.0, -1.0, 1.0, -1.0])
     1.0
+    >>> round(rms([3e200, -4e200, 0.0, 0.0]) / 1e200, 12)  # sqrt((9 + 16)/4); x^2 overflows
+    2.5
     """
     a = _finite_1d(x, "x")
-    return float(np.sqrt(np.mean(a * a)))
+    e = _binary_exponent(a)
+    b = np.ldexp(a, -e)
+    return float(np.ldexp(np.sqrt(np.mean(b * b)), e))
 
 
 def sign_changes(x: ArrayLike) -> NDArray[np.intp]:
@@ -183,10 +201,12 @@ def fourier_coefficient(x: ArrayLike, t: ArrayLike, omega: float, n: int = 1) ->
     Raises
     ------
     TypeError
-        If ``x`` or ``t`` is not numeric.
+        If ``x`` or ``t`` is not real numbers (text, booleans, complex numbers,
+        Python objects).
     ValueError
         If ``x`` or ``t`` is not 1-D and finite, their lengths differ, ``omega``
-        is not > 0 or ``n`` is not an integer >= 1.
+        is not > 0, ``n`` is not an integer >= 1, ``n omega t`` overflows, or the
+        coefficient is too large for a float.
 
     Examples
     --------
@@ -203,10 +223,23 @@ def fourier_coefficient(x: ArrayLike, t: ArrayLike, omega: float, n: int = 1) ->
         raise ValueError(f"x and t must have the same length; got {x.size} and {t.size}")
     w = positive_scalar(omega, "omega")
     n = harmonic_order(n)
-    # x = a sin + b cos  ->  c = a + j b  gives |c| sin(wt + angle c)
-    a = 2.0 * np.mean(x * np.sin(n * w * t))
-    b = 2.0 * np.mean(x * np.cos(n * w * t))
-    return complex(a, b)
+    with np.errstate(over="ignore"):
+        phase = n * w * t
+    if not np.all(np.isfinite(phase)):
+        raise ValueError(f"n * omega * t overflows (n={n}, omega={w!r} rad/s, max |t| = "
+                         f"{float(np.max(np.abs(t)))!r} s): the phase must be finite")
+    # x = a sin + b cos  ->  c = a + j b  gives |c| sin(wt + angle c); x scaled by a power
+    # of two (exact) so that the sums do not overflow for huge finite x
+    e = _binary_exponent(x)
+    xs = np.ldexp(x, -e)
+    with np.errstate(over="ignore"):
+        a = float(np.ldexp(2.0 * np.mean(xs * np.sin(phase)), e))
+        b = float(np.ldexp(2.0 * np.mean(xs * np.cos(phase)), e))
+    c = complex(a, b)
+    if not (math.isfinite(c.real) and math.isfinite(c.imag)):
+        raise ValueError(f"the Fourier coefficient of x (max |x| = {float(np.max(np.abs(x)))!r}) "
+                         "is too large for a float")
+    return c
 
 
 # -- references -------------------------------------------------------------------------------
@@ -229,8 +262,11 @@ def log_widths(f: ArrayLike) -> NDArray[np.float64]:
 
     Raises
     ------
+    TypeError
+        If ``f`` is not real numbers (text, booleans, complex numbers, Python objects).
     ValueError
-        If ``f`` is empty, not finite and > 0, or not increasing.
+        If ``f`` is empty, not finite and > 0 (and within
+        :data:`resetlab._validate.FREQUENCY_RANGE`), or not increasing.
 
     Examples
     --------
@@ -266,6 +302,9 @@ def log_share(mask: ArrayLike, f: ArrayLike) -> float:
 
     Raises
     ------
+    TypeError
+        If ``mask`` is not booleans (numbers and text are not read as truth values),
+        or ``f`` is not real numbers.
     ValueError
         If ``mask`` and ``f`` differ in size, or ``f`` is not a valid grid.
 
@@ -275,7 +314,14 @@ def log_share(mask: ArrayLike, f: ArrayLike) -> float:
     >>> log_share([True, True, False], [1.0, 10.0, 100.0])
     0.75
     """
-    m = np.asarray(mask, dtype=bool).reshape(-1)
+    try:
+        m = np.asarray(mask)
+    except (TypeError, ValueError):  # a ragged nesting
+        m = np.asarray(None)
+    if m.dtype.kind != "b":
+        raise TypeError(f"mask must be booleans (e.g. x > 0); got {describe(mask)} of dtype "
+                        f"{m.dtype}")
+    m = m.reshape(-1)
     width = log_widths(f)
     if m.size != width.size:
         raise ValueError(f"mask must hold one value per frequency ({width.size}); got {m.size}")
@@ -301,12 +347,17 @@ def sample_times(duration: float, dt: float) -> NDArray[np.float64]:
 
     Raises
     ------
+    TypeError
+        If ``duration`` or ``dt`` is not a real number.
     ValueError
-        If ``duration`` or ``dt`` is not > 0, or ``duration`` holds fewer than 2 samples.
+        If ``duration`` or ``dt`` is not > 0, or ``duration`` holds fewer than 2 samples
+        or more than 2**53.
     """
     duration = positive_scalar(duration, "duration", unit="s")
     dt = positive_scalar(dt, "dt", unit="s")
-    n = int(round(duration / dt))
+    with np.errstate(over="ignore"):
+        ratio = duration / dt
+    n = int(sample_counts(ratio, f"the samples in duration/dt = {duration!r}/{dt!r}"))
     if n < 2:
         raise ValueError(f"duration={duration!r} s holds fewer than 2 samples of dt={dt!r} s")
     return np.arange(n) * dt
@@ -396,7 +447,7 @@ def triangle_reference(omega: float, amplitude: float, duration: float, dt: floa
 
     Raises
     ------
-    ValueError
+    TypeError, ValueError
         As :func:`sine_reference`.
 
     Examples
@@ -435,8 +486,11 @@ def whole_periods(omega: float, min_periods: int = 1, min_time: float = 0.0) -> 
 
     Raises
     ------
+    TypeError
+        If ``omega`` or ``min_time`` is not a real number.
     ValueError
-        If ``omega`` is not > 0, ``min_periods`` is not an integer >= 1 or ``min_time < 0``.
+        If ``omega`` is not > 0, ``min_periods`` is not an integer >= 1, ``min_time < 0``,
+        or the periods in ``min_time`` are more than 2**53.
 
     Examples
     --------
@@ -446,10 +500,11 @@ def whole_periods(omega: float, min_periods: int = 1, min_time: float = 0.0) -> 
     5
     """
     f = rad_to_hz(positive_scalar(omega, "omega"))
-    t = finite_scalar(min_time, "min_time")
-    if t < 0:
-        raise ValueError(f"min_time must be >= 0 [s]; got {t!r}")
-    return max(count(min_periods, "min_periods"), int(math.ceil(t * f - 1e-9)))
+    t = positive_scalar(min_time, "min_time", unit="s", allow_zero=True)
+    with np.errstate(over="ignore"):
+        need = np.ceil(t * f - 1e-9)
+    return max(count(min_periods, "min_periods"),
+               int(sample_counts(need, f"the periods in min_time = {t!r} s at {f!r} Hz")))
 
 
 def coherent_window(omega: ArrayLike, periods: ArrayLike, dt: float
@@ -479,9 +534,12 @@ def coherent_window(omega: ArrayLike, periods: ArrayLike, dt: float
 
     Raises
     ------
+    TypeError
+        If ``omega`` is not real numbers or ``dt`` not a real number.
     ValueError
         If ``omega`` is not finite and > 0 or not below the Nyquist frequency,
-        ``periods`` are not integers >= 1, or ``dt`` is not > 0.
+        ``periods`` are not integers >= 1, ``dt`` is not > 0, or a window would hold
+        more than 2**53 samples.
 
     Examples
     --------
@@ -500,7 +558,8 @@ def coherent_window(omega: ArrayLike, periods: ArrayLike, dt: float
     if np.any(above):
         raise ValueError(f"omega must be below the Nyquist frequency {0.5 / dt:.6g} Hz of "
                          f"dt={dt!r} s; got {float(rad_to_hz(w[above].flat[0])):.6g} Hz")
-    n = np.rint(m * 2.0 * np.pi / (w * dt)).astype(int)
+    with np.errstate(over="ignore"):
+        n = sample_counts(m * 2.0 * np.pi / (w * dt), "the samples of a window")
     return hz_to_rad(m / (n * dt)), n
 
 
@@ -534,6 +593,8 @@ def steady_window(n_samples: int, dt: float, omega: float, *, periods: int | Non
 
     Raises
     ------
+    TypeError
+        If ``dt``, ``omega`` or ``settle_periods`` is not a real number.
     ValueError
         If an argument is out of range, or the run does not hold the window after
         ``settle_periods``.
@@ -553,14 +614,17 @@ def steady_window(n_samples: int, dt: float, omega: float, *, periods: int | Non
     settle = finite_scalar(settle_periods, "settle_periods")
     if settle < 0:
         raise ValueError(f"settle_periods must be >= 0; got {settle!r}")
-    k0 = int(np.ceil(settle * period / dt - 1e-9))
+    with np.errstate(over="ignore"):
+        k0 = int(sample_counts(np.ceil(settle * period / dt - 1e-9),
+                               f"the samples in settle_periods={settle!r}"))
     if periods is None:
         periods = int(np.floor((n - k0) * dt / period + 1e-9))
         if periods < 1:
             raise ValueError(f"the run ({n * dt:.6g} s) holds no whole period of {period:.6g} s "
                              f"after settle_periods={settle!r}; simulate longer")
     periods = count(periods, "periods")
-    n_win = int(round(periods * period / dt))
+    with np.errstate(over="ignore"):
+        n_win = int(sample_counts(periods * period / dt, f"the samples in {periods} period(s)"))
     if n_win < 2 or n_win > n - k0:
         raise ValueError(f"{periods} period(s) of {1.0 / period:.6g} Hz are {n_win} samples of "
                          f"dt={dt!r} s; the run holds {n - k0} after settle_periods={settle!r} "

@@ -24,7 +24,12 @@ Assumptions (a sufficient condition, not a necessary one):
   elsewhere (:meth:`resetlab.loop.DualLoop.check_stable` for a model), passed to
   :func:`reset_stability` as ``base_linear_stable``;
 - the condition is checked on the grid given only: it should run from well below the
-  lowest dynamics to well beyond the crossover, dense enough to follow ``theta_N``.
+  lowest dynamics to well beyond the crossover, dense enough to follow ``theta_N``. A
+  single frequency is refused; given the base-linear open loop on the grid
+  (``loop_gain`` of :func:`reset_stability`), a grid that does not reach an octave
+  beyond the crossover of ``|L_bl|`` on either side is refused too, with the
+  frequencies it must reach, rather than certified from the part of ``theta_N`` it
+  happens to show.
 
 Failing the test does not prove the loop unstable.
 """
@@ -36,7 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validate import as_frequencies, describe
+from ._validate import as_frequencies, describe, numeric_array
 from .units import rad_to_deg
 
 __all__ = ["theta_n", "ResetStability", "reset_stability", "BRANCH_LOW", "BRANCH_HIGH"]
@@ -51,28 +56,20 @@ _LAST = np.nextafter(_UPPER, 0.0)  # largest float inside the branch
 #: ``N`` counts as zero (the angle undefined) below this fraction of ``|M1| (|M2| + |M3|)``:
 #: a few rounding errors of the products that form it.
 _ROUNDING = 64 * np.finfo(float).eps
-
-
-def _numbers(value: object, name: str, kinds: str, what: str) -> NDArray:
-    """``value`` as a numpy array of one of the dtype ``kinds``, or a TypeError naming it."""
-    try:
-        arr = np.asarray(value) if not isinstance(value, str | bytes) else None
-    except (TypeError, ValueError):  # ragged nesting
-        arr = None
-    if arr is None or arr.dtype.kind not in kinds:
-        raise TypeError(f"{name} must be {what}; got {describe(value)}")
-    return arr
+#: With ``loop_gain``, the grid must reach this factor beyond the crossovers of ``|L_bl|``
+#: (an octave) below the first and above the last: ``theta_N`` changes most around them.
+_SPAN = 2.0
 
 
 def _complex_values(value: ArrayLike, name: str, shape: tuple | None = None,
-                    scalar: bool = True) -> NDArray[np.complex128]:
+                    scalar: bool = True, like: str = "L") -> NDArray[np.complex128]:
     """``value`` as finite complex numbers: of any shape (not empty) if ``shape`` is None,
-    else of ``shape`` or (with ``scalar``) a scalar."""
-    arr = _numbers(value, name, "iufc", "complex or real numbers").astype(complex)
+    else of ``shape`` (that of the argument ``like``) or (with ``scalar``) a scalar."""
+    arr = numeric_array(value, name, "complex or real numbers", complex_ok=True)
     if shape is None and arr.size == 0:
         raise ValueError(f"{name} must hold at least one frequency; got an empty array")
     if shape is not None and arr.shape != shape and not (scalar and arr.ndim == 0):
-        allowed = "a scalar or of the shape of L" if scalar else "of the shape of L"
+        allowed = f"a scalar or of the shape of {like}" if scalar else f"of the shape of {like}"
         raise ValueError(f"{name} must be {allowed}, {shape}; got shape {arr.shape}")
     bad = ~np.isfinite(arr)
     if np.any(bad):
@@ -120,9 +117,10 @@ def theta_n(L: ArrayLike, r_bl: ArrayLike, d_r: ArrayLike, c_par: ArrayLike,
         If an argument is not numeric.
     ValueError
         If an argument is empty, not finite or of another shape than ``L`` (scalars
-        aside), or ``N_x = N_y = 0`` to rounding at some frequency (the angle is
+        aside), ``N_x = N_y = 0`` to rounding at some frequency (the angle is
         undefined there: ``M1 = 0`` is a base-linear closed-loop pole on the
-        imaginary axis).
+        imaginary axis), or the products that form ``N`` overflow double precision
+        (responses of magnitude beyond about 1e60).
 
     See Also
     --------
@@ -162,13 +160,22 @@ def theta_n(L: ArrayLike, r_bl: ArrayLike, d_r: ArrayLike, c_par: ArrayLike,
     r_bl = _complex_values(r_bl, "r_bl", shape, scalar=False)
     d_r, c_par, c_s = (_complex_values(v, name, shape)
                        for v, name in ((d_r, "d_r"), (c_par, "c_par"), (c_s, "c_s")))
-    r_0 = r_bl - d_r                                  # the reset part, without D_R
-    m_1 = 1.0 + L * (r_bl + c_par)                    # [Hosseini2026]
-    m_2 = L * c_s * r_0
-    m_3 = (1.0 + L * (c_par + d_r)) * r_0
-    n_x = np.real(np.conj(m_1) * m_2)
-    n_y = np.real(np.conj(m_1) * m_3)
-    scale = np.abs(m_1) * (np.abs(m_2) + np.abs(m_3))
+    with np.errstate(over="ignore", invalid="ignore"):  # huge responses: refused below
+        r_0 = r_bl - d_r                                  # the reset part, without D_R
+        m_1 = 1.0 + L * (r_bl + c_par)                    # [Hosseini2026]
+        m_2 = L * c_s * r_0
+        m_3 = (1.0 + L * (c_par + d_r)) * r_0
+        n_x = np.real(np.conj(m_1) * m_2)
+        n_y = np.real(np.conj(m_1) * m_3)
+        scale = np.abs(m_1) * (np.abs(m_2) + np.abs(m_3))
+    over = ~(np.isfinite(n_x) & np.isfinite(n_y) & np.isfinite(scale))
+    if np.any(over):
+        i = tuple(int(j) for j in np.argwhere(over)[0])
+        raise ValueError(
+            f"theta_N cannot be computed at index {i} of L: the products of the responses "
+            f"overflow double precision (|L| = {abs(L[i]):.3g}, |r_bl| = "
+            f"{abs(r_bl[i]):.3g}); {int(over.sum())} such "
+            "frequency(ies): evaluate the loop nearer its dynamics")
     zero = np.hypot(n_x, n_y) <= _ROUNDING * scale
     if np.any(zero):
         i = tuple(int(j) for j in np.argwhere(zero)[0])
@@ -260,7 +267,8 @@ def _reason(w: NDArray, theta: NDArray, narrow: bool, branch: str, stable: bool 
 
 
 def reset_stability(omega: ArrayLike, theta: ArrayLike,
-                    base_linear_stable: bool | None = None) -> ResetStability:
+                    base_linear_stable: bool | None = None, *,
+                    loop_gain: ArrayLike | None = None) -> ResetStability:
     """Apply the frequency-domain H_beta condition to ``theta_N`` on a grid.
 
     Certified when ``max(theta) - min(theta) < pi`` and every ``theta`` lies in
@@ -270,14 +278,20 @@ def reset_stability(omega: ArrayLike, theta: ArrayLike,
     Parameters
     ----------
     omega : array_like, 1-D
-        Angular frequencies [rad/s], finite and > 0, from well below the loop's
-        dynamics to well beyond its crossover.
+        Angular frequencies [rad/s], finite and > 0, at least 2, from well below the
+        loop's dynamics to well beyond its crossover (any order).
     theta : array_like, 1-D
         ``theta_N`` at ``omega`` [rad] on the branch ``[-pi/2, 3pi/2)``, as
         :func:`theta_n` returns it; same length as ``omega``.
     base_linear_stable : bool or None
         Whether the base-linear closed loop is stable; None if not checked (e.g. a
         measured plant), in which case the verdict is on the angle condition alone.
+    loop_gain : array_like of complex, optional
+        The base-linear open loop ``L_bl = L (R_bl + C_par)`` at ``omega`` [-] (e.g.
+        :meth:`resetlab.loop.ResetLoop.base_linear_open_loop`), finite and non-zero,
+        or its magnitude. Given, the grid must span its crossover: reach from at most
+        half the first frequency where ``|L_bl|`` crosses 1 to at least twice the
+        last; a grid that does not is refused with the frequencies it must reach.
 
     Returns
     -------
@@ -291,9 +305,12 @@ def reset_stability(omega: ArrayLike, theta: ArrayLike,
         If ``omega`` or ``theta`` is not real numbers, or ``base_linear_stable`` is
         not a bool or None.
     ValueError
-        If ``omega`` holds a value that is not finite or not > 0, an array is not
-        1-D, the lengths differ, or ``theta`` is not finite or leaves
-        ``[-pi/2, 3pi/2)``.
+        If ``omega`` holds a value that is not finite or not > 0 or fewer than 2
+        frequencies (one frequency shows nothing of ``theta_N`` over frequency), an
+        array is not 1-D, the lengths differ, ``theta`` is not finite or leaves
+        ``[-pi/2, 3pi/2)``, or (with ``loop_gain``) ``loop_gain`` is not finite and
+        non-zero of the shape of ``omega``, or the grid does not span the crossover
+        of ``|L_bl|`` (the message says which frequencies it must reach).
 
     Notes
     -----
@@ -323,10 +340,26 @@ def reset_stability(omega: ArrayLike, theta: ArrayLike,
     (0.0, 174.3)
 
     (``theta_N`` rises from 0 towards ``pi - atan(10/100)`` = 174.3 deg, the spread stays
-    below 180 deg.)
+    below 180 deg.) Given the base-linear open loop, a grid that stops short of its
+    crossover near 7.9 rad/s gets no verdict:
+
+    >>> w = np.geomspace(0.01, 1.0, 50)
+    >>> L_bl = 100.0 / (1j * w) / (1j * w + 10.0)
+    >>> th = theta_n(100.0 / (1j * w), 1.0 / (1j * w + 10.0), 0.0, 0.0, 1.0)
+    >>> reset_stability(w, th, True, loop_gain=L_bl)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: omega spans 0.01-1 rad/s, where |L_bl| stays above 1 (... at 1 rad/s): ...
     """
     w = as_frequencies(omega)
     th = _angles(theta, w.shape)
+    if w.size < 2:
+        raise ValueError(f"omega must hold at least 2 frequencies; got {describe(omega)}: the "
+                         "verdict depends on theta_N over frequency, from well below the "
+                         "loop's dynamics to well beyond its crossover")
+    if loop_gain is not None:
+        _check_span(w, np.abs(_complex_values(loop_gain, "loop_gain", w.shape, scalar=False,
+                                              like="omega")))
     if not (base_linear_stable is None or isinstance(base_linear_stable, bool | np.bool_)):
         raise TypeError(f"base_linear_stable must be True, False or None (not checked); "
                         f"got {describe(base_linear_stable)}")
@@ -341,9 +374,60 @@ def reset_stability(omega: ArrayLike, theta: ArrayLike,
                           _reason(w, th, narrow, branch, stable))
 
 
+def _check_span(w: NDArray[np.float64], gain: NDArray[np.float64]) -> None:
+    """Refuse a grid that does not reach an octave beyond the crossovers of ``gain = |L_bl|``.
+
+    Where the grid holds no crossover, the message estimates it by extending ``log|L_bl|``
+    with its slope at the grid's end (a guess for the message only, not for the verdict).
+    """
+    if np.any(gain == 0):
+        i = int(np.flatnonzero(gain == 0)[0])
+        raise ValueError(f"loop_gain must be non-zero; got 0 at index {i}")
+    order = np.argsort(w, kind="stable")
+    w, x, y = w[order], np.log(w[order]), np.log(gain[order])
+    spans = f"omega spans {w[0]:.4g}-{w[-1]:.4g} rad/s"
+    cross = np.flatnonzero((y[1:] >= 0) != (y[:-1] >= 0))
+    if cross.size:
+        at = np.exp(x[cross] - y[cross] * (x[cross + 1] - x[cross]) / (y[cross + 1] - y[cross]))
+        low, high = float(at[0]), float(at[-1])
+        missing = []
+        if w[0] > low / _SPAN * (1 + 1e-9):
+            missing.append(f"down to {low / _SPAN:.3g} rad/s or below")
+        if w[-1] < high * _SPAN * (1 - 1e-9):
+            missing.append(f"up to {high * _SPAN:.3g} rad/s or beyond")
+        if missing:
+            near = f"{low:.4g} rad/s" if low == high else f"{low:.4g}-{high:.4g} rad/s"
+            raise ValueError(
+                f"{spans}, which does not reach an octave beyond the loop's crossover near "
+                f"{near} (where |L_bl| crosses 1): extend omega {' and '.join(missing)}; the "
+                "verdict depends on theta_N on both sides of the crossover")
+        return
+    above = bool(y[0] > 0)
+    i, j = (-1, -2) if above else (0, 1)  # the grid's end the crossover lies beyond, and next
+    with np.errstate(all="ignore"):  # a repeated end frequency: no slope, no estimate
+        slope = float(np.nan_to_num((y[i] - y[j]) / (x[i] - x[j]), nan=0.0, posinf=0.0,
+                                    neginf=0.0))  # of log|L_bl| over log omega there
+    where = f"{float(np.exp(y[i])):.3g} at {w[i]:.4g} rad/s"
+    if slope < 0:
+        guess = float(np.exp(x[i] - y[i] / slope))
+        beyond = (f"up to {guess * _SPAN:.3g} rad/s or beyond" if above
+                  else f"down to {guess / _SPAN:.3g} rad/s or below")
+        raise ValueError(
+            f"{spans}, where |L_bl| stays {'above' if above else 'below'} 1 ({where}): it "
+            f"does not reach the loop's crossover, near {guess:.3g} rad/s by the slope of "
+            f"|L_bl| there: extend omega {beyond}; the verdict depends on theta_N on both "
+            "sides of the crossover")
+    trend = "fall towards high" if above else "rise towards low"
+    raise ValueError(
+        f"{spans}, where |L_bl| stays {'above' if above else 'below'} 1 ({where}) and does "
+        f"not {trend} frequency: the grid does not reach the loop's crossover, and the loop "
+        "may have none; extend omega until |L_bl| crosses 1 (the test needs a grid that "
+        "spans the crossover)")
+
+
 def _angles(theta: ArrayLike, shape: tuple) -> NDArray[np.float64]:
     """``theta`` as finite floats of ``shape`` (1-D) on the branch ``[-pi/2, 3pi/2)``."""
-    arr = _numbers(theta, "theta", "iuf", "real numbers [rad]").astype(float)
+    arr = numeric_array(theta, "theta", "real numbers [rad]")
     if len(shape) != 1:
         raise ValueError(f"omega must be 1-D; got shape {shape}")
     if arr.shape != shape:

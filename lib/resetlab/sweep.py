@@ -44,6 +44,7 @@ import itertools
 import logging
 import math
 import os
+import pickle
 import sys
 import time
 import traceback
@@ -153,6 +154,39 @@ def _picklable(exc: Exception) -> Exception:
         return RuntimeError(f"{type(exc).__name__}: {exc} (the exception itself could not be "
                             "pickled to leave the worker)")
     return exc
+
+
+def _pickled(obj: object) -> None:
+    """Pickle ``obj`` as Dask does (pickle, then cloudpickle), raising what the last refused."""
+    import cloudpickle
+
+    try:
+        pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+    except Exception:
+        cloudpickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+
+
+def _check_picklable(function: Callable, items: list) -> None:
+    """Refuse, before a cluster starts, a function or an item that cannot travel to a Dask
+    worker: Dask would log a serialisation failure of a whole task instead, without the item."""
+    try:
+        _pickled(function)
+    except Exception as exc:
+        raise TypeError(f"function cannot be pickled to be sent to the Dask workers "
+                        f"({type(exc).__name__}: {exc}); got {describe(function)}: make it (and "
+                        "what it refers to) picklable, or give workers=1 (run in this "
+                        "process, nothing pickled)") from exc
+    for i, item in enumerate(items):
+        try:
+            _pickled(item)
+        except Exception as exc:
+            kind = f"{type(item).__module__}.{type(item).__qualname__}"
+            error = TypeError(f"item {i} (of type {kind}) cannot be pickled to "
+                              f"be sent to a Dask worker ({type(exc).__name__}: {exc}); make "
+                              "it picklable, or give workers=1 (run in this process, nothing "
+                              "pickled)")
+            error.__cause__ = exc
+            raise SweepError(i, item, error) from error
 
 
 # -- validation ----------------------------------------------------------------------------------
@@ -409,7 +443,9 @@ def sweep(function: Callable[[Any], Any], items: Iterable, *, client=None,
         resetlab included). A script that starts local processes must call :func:`sweep`
         under ``if __name__ == "__main__":`` (each worker process imports it).
     items : iterable
-        The inputs, one run each.
+        The inputs, one run each. Off the calling process each one (and ``function``) is
+        pickled once before any cluster starts, so that one that cannot travel to a worker
+        is refused by its index (an item of megabytes costs that pickling twice).
     client : dask.distributed.Client, optional
         The client to run on (left open; the sweep's tasks are cancelled if the call fails).
     scheduler : str, optional
@@ -443,10 +479,13 @@ def sweep(function: Callable[[Any], Any], items: Iterable, *, client=None,
     ------
     SweepError
         If ``function(item)`` raised: it names the item's index and chains the exception
-        (``__cause__``; one from another process carries the worker's traceback as a note).
+        (``__cause__``; one from another process carries the worker's traceback as a note);
+        or, off the calling process, if an item cannot be pickled (checked before any
+        cluster starts: a TypeError naming the item's index and type is chained).
     TypeError
         If ``function`` is not callable, ``items`` not iterable, ``client`` not a Client,
-        ``scheduler`` not a str, or ``processes`` or ``progress`` not a bool or None.
+        ``scheduler`` not a str, or ``processes`` or ``progress`` not a bool or None; or,
+        off the calling process, if ``function`` cannot be pickled.
     ValueError
         If ``client`` and ``scheduler`` are both given, local-cluster options are given with
         either or with ``workers=1``, ``scheduler`` is not an address, a count is not an
@@ -512,6 +551,7 @@ def sweep(function: Callable[[Any], Any], items: Iterable, *, client=None,
         return _serial(function, items)
     if not items:
         return []
+    _check_picklable(function, items)  # before a cluster starts
     with _connected(mode, client, scheduler, workers, threads_per_worker, processes,
                     timeout) as c:
         return _on_client(c, function, items, chunk, show)

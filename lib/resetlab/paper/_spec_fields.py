@@ -5,6 +5,28 @@ made for sharing): every check names the field by its path (``tracking.notches[1
 the value as its JSON reader would write it, and what is allowed. Hand-written because the
 messages name a misspelt field's nearest known name and a wrong unit suffix, which the
 JSON Schema validators available do not.
+
+**Bounds.** A number of a controller file is refused, by field, beyond bounds that no
+physical controller reaches, so that a slip (``1e300``, a 400-digit integer) is named where
+it is read rather than ending in an ``OverflowError`` or a ``LinAlgError`` of the loop's
+arithmetic, which names nothing:
+
+- a frequency [Hz] lies in ``[1e-6, 1e9]`` (:data:`FREQUENCY_HZ`): a micro-hertz corner
+  has a period of 11.6 days, a gigahertz one lies above the clock of the fastest sampled
+  controller; inside it, the squares of the angular frequencies of a few notches in series
+  stay far from the doubles' range (an ``omega^2`` of ``1e-300`` underflows to 0), and
+  the grids the analysis puts a decade or two around a corner stay inside the
+  frequencies the core evaluates (1e-12 .. 1e12 rad/s);
+- a quality factor lies in ``[1e-6, 1e6]`` (:data:`QUALITY`; the paper's are 0.7..40);
+- a polynomial coefficient of a ``tf`` block [powers of rad/s] is at most ``1e100`` in
+  magnitude (:data:`MAX_COEFFICIENT`: a polynomial of degree 8 with every root at 1e9 Hz
+  has coefficients below 1e88);
+- every other number (a gain, ``D_R``, an entry of ``A_R`` [1/s], ``B_R``, ``C_R``) is at
+  most ``1e15`` in magnitude (:data:`MAX_NUMBER`: no loop gain reaches it, and ``A_R`` in
+  1/s reaches it only for a corner above 1e14 Hz), and ``lambda`` at most 8
+  (:data:`MAX_LAMBDA`: a fit of order <= 8 follows no steeper fractional lead);
+- a block holds at most 32 notches, states or polynomial degree (:data:`MAX_ORDER`),
+  checked before its items are read: a list of a million notches is refused, not built.
 """
 
 from __future__ import annotations
@@ -20,7 +42,24 @@ from .._validate import describe
 __all__ = ["FieldError", "SpecError", "SpecTypeError", "join_path", "at_field", "show",
            "check_number", "check_positive", "check_above", "check_integer", "check_string",
            "check_list", "check_vector", "check_matrix", "check_instance", "set_fields",
-           "plain"]
+           "plain", "FREQUENCY_HZ", "QUALITY", "MAX_NUMBER", "MAX_COEFFICIENT", "MAX_LAMBDA",
+           "MAX_ORDER"]
+
+#: The range of a frequency [Hz] of a controller file (module docstring, Bounds).
+FREQUENCY_HZ = (1e-6, 1e9)
+#: The range of a quality factor [-].
+QUALITY = (1e-6, 1e6)
+#: The largest magnitude of any other number (gains, matrix entries).
+MAX_NUMBER = 1e15
+#: The largest magnitude of a polynomial coefficient of a ``tf`` block.
+MAX_COEFFICIENT = 1e100
+#: The largest magnitude of the fractional exponent ``lambda`` of the paper's shaping filter.
+MAX_LAMBDA = 8.0
+#: The most notches, reset-element states or polynomial degree of a block.
+MAX_ORDER = 32
+_WHY = {MAX_NUMBER: "no physical controller's gain or rate reaches it",
+        MAX_COEFFICIENT: "no physical controller's polynomial reaches it",
+        MAX_LAMBDA: "a rational fit of order <= 8 follows no steeper fractional lead"}
 
 
 # -- errors -----------------------------------------------------------------------------------
@@ -171,8 +210,21 @@ def show(value: object) -> str:
     return describe(value)
 
 
-def check_number(value: object, name: str) -> float:
-    """A finite real number.
+def _short(x: float) -> str:
+    """``1e15``, ``1e-6``, ``1000``: a bound as the docs write it."""
+    return f"{x:g}".replace("e+", "e").replace("e-0", "e-").replace("e0", "e")
+
+
+def _number_text(value: numbers.Real) -> str:
+    """A number for a message: its repr, or the head and length of a long integer."""
+    if isinstance(value, numbers.Integral) and abs(int(value)) >= 10**20:
+        digits = len(str(abs(int(value))))  # below 4300 digits: parse_json reads more as inf
+        return f"{str(int(value))[:8]}... (an integer of {digits} digits)"
+    return show(value)
+
+
+def check_number(value: object, name: str, limit: float = MAX_NUMBER) -> float:
+    """A finite real number, at most ``limit`` in magnitude.
 
     Parameters
     ----------
@@ -180,6 +232,9 @@ def check_number(value: object, name: str) -> float:
         The value read.
     name : str
         The field's path, for the message.
+    limit : float
+        The largest magnitude allowed (compared exactly: an integer of 400 digits is
+        refused, not converted to a float first).
 
     Returns
     -------
@@ -190,18 +245,27 @@ def check_number(value: object, name: str) -> float:
     SpecTypeError
         If ``value`` is not a real number (booleans included).
     SpecError
-        If it is not finite.
+        If it is not finite, or above ``limit`` in magnitude.
     """
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise SpecTypeError(name, f"must be a number; got {show(value)}")
-    out = float(value)
-    if not math.isfinite(out):
-        raise SpecError(name, f"must be finite; got {out!r}")
-    return out
+    if isinstance(value, numbers.Integral):
+        big = abs(int(value)) > limit
+    else:
+        out = float(value)
+        if not math.isfinite(out):
+            raise SpecError(name, f"must be finite; got {out!r}")
+        big = abs(out) > limit
+    if big:
+        why = _WHY.get(limit, "")
+        raise SpecError(name, f"must be at most {_short(limit)} in magnitude"
+                              f"{f' ({why})' if why else ''}; got {_number_text(value)}")
+    return float(value)
 
 
-def check_positive(value: object, name: str, unit: str) -> float:
-    """A finite number > 0.
+def check_positive(value: object, name: str, unit: str,
+                   bounds: tuple[float, float] | None = None) -> float:
+    """A finite number > 0, in ``bounds``; a frequency (``unit`` ``"Hz"``) in :data:`FREQUENCY_HZ`.
 
     Parameters
     ----------
@@ -210,7 +274,10 @@ def check_positive(value: object, name: str, unit: str) -> float:
     name : str
         The field's path, for the message.
     unit : str
-        Its unit, for the message.
+        Its unit, for the message; ``"Hz"`` bounds it to :data:`FREQUENCY_HZ`.
+    bounds : (float, float), optional
+        The range ``[low, high]`` allowed; default :data:`FREQUENCY_HZ` for ``"Hz"``, else
+        ``(0, MAX_NUMBER]``.
 
     Returns
     -------
@@ -219,12 +286,30 @@ def check_positive(value: object, name: str, unit: str) -> float:
     Raises
     ------
     SpecTypeError, SpecError
-        As :func:`check_number`; SpecError if it is not > 0.
+        As :func:`check_number`; SpecError if it is not > 0 or outside ``bounds``.
     """
-    out = check_number(value, name)
-    if out <= 0:
-        raise SpecError(name, f"must be > 0 [{unit}]; got {out!r}")
+    if bounds is None and unit == "Hz":
+        bounds = FREQUENCY_HZ
+    low, high = (0.0, MAX_NUMBER) if bounds is None else bounds
+    where = f"must be in [{_short(low)}, {_short(high)}] [{unit}] ({_range_why(bounds)})"
+    if isinstance(value, numbers.Real) and not isinstance(value, bool):
+        shown = repr(float(value)) if abs(value) < 1e20 else _number_text(value)
+        if value > high:  # compared exactly, an integer of any size too (nan: False)
+            raise SpecError(name, f"{where}; got {shown}")
+        if value <= 0:
+            raise SpecError(name, f"must be > 0 [{unit}]; got {shown}")
+    out = check_number(value, name, high)
+    if out < low:
+        raise SpecError(name, f"{where}; got {out!r}")
     return out
+
+
+def _range_why(bounds: tuple[float, float] | None) -> str:
+    if bounds == FREQUENCY_HZ:
+        return "a micro-hertz to a gigahertz: no controller's frequency lies outside"
+    if bounds == QUALITY:
+        return "no filter's quality factor lies outside"
+    return "no physical controller's value lies outside"
 
 
 def check_above(value: object, name: str, low: float, low_name: str, unit: str) -> float:
@@ -284,7 +369,7 @@ def check_integer(value: object, name: str, low: int, high: int) -> int:
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise SpecTypeError(name, f"must be an integer {low}..{high}; got {show(value)}")
     if not low <= int(value) <= high:
-        raise SpecError(name, f"must be an integer {low}..{high}; got {int(value)!r}")
+        raise SpecError(name, f"must be an integer {low}..{high}; got {_number_text(value)}")
     return int(value)
 
 
@@ -318,8 +403,8 @@ def check_string(value: object, name: str, nonempty: bool = False) -> str:
     return value
 
 
-def check_list(value: object, name: str, what: str) -> Sequence:
-    """A list (any sequence but a string).
+def check_list(value: object, name: str, what: str, max_items: int | None = None) -> Sequence:
+    """A list (any sequence but a string), of at most ``max_items`` items.
 
     Parameters
     ----------
@@ -329,6 +414,8 @@ def check_list(value: object, name: str, what: str) -> Sequence:
         The field's path, for the message.
     what : str
         What its items are, for the message.
+    max_items : int, optional
+        The most items allowed (checked before any item is read).
 
     Returns
     -------
@@ -338,13 +425,20 @@ def check_list(value: object, name: str, what: str) -> Sequence:
     ------
     SpecTypeError
         If ``value`` is not a sequence, or is a string.
+    SpecError
+        If it holds more than ``max_items`` items.
     """
     if isinstance(value, str | bytes) or not isinstance(value, Sequence):
         raise SpecTypeError(name, f"must be a list of {what}; got {show(value)}")
+    if max_items is not None and len(value) > max_items:
+        raise SpecError(name, f"holds {len(value)} items; at most {max_items} {what} are "
+                              f"allowed (no hand-made controller has more)")
     return value
 
 
-def check_vector(value: object, name: str, size: int | None = None) -> tuple[float, ...]:
+def check_vector(value: object, name: str, size: int | None = None,
+                 limit: float = MAX_NUMBER, max_items: int = MAX_ORDER
+                 ) -> tuple[float, ...]:
     """A list of finite numbers, of ``size`` items if given.
 
     Parameters
@@ -355,6 +449,10 @@ def check_vector(value: object, name: str, size: int | None = None) -> tuple[flo
         The field's path, for the message.
     size : int, optional
         The length it must have.
+    limit : float
+        The largest magnitude of an item.
+    max_items : int
+        The most items allowed.
 
     Returns
     -------
@@ -363,10 +461,11 @@ def check_vector(value: object, name: str, size: int | None = None) -> tuple[flo
     Raises
     ------
     SpecTypeError, SpecError
-        As :func:`check_number` for an item; SpecError for another length.
+        As :func:`check_number` for an item; SpecError for another length or more than
+        ``max_items`` items.
     """
-    items = check_list(value, name, "numbers")
-    out = tuple(check_number(v, f"{name}[{i}]") for i, v in enumerate(items))
+    items = check_list(value, name, "numbers", max(max_items, size or 0))
+    out = tuple(check_number(v, f"{name}[{i}]", limit) for i, v in enumerate(items))
     if size is not None and len(out) != size:
         raise SpecError(name, f"must hold {size} numbers (one per state of A_R); got {len(out)}")
     return out
@@ -392,10 +491,11 @@ def check_matrix(value: object, name: str, size: int | None = None
     Raises
     ------
     SpecTypeError, SpecError
-        As :func:`check_vector` for a row; SpecError if it is not square or of another order.
+        As :func:`check_vector` for a row; SpecError if it is not square, of another order,
+        or of more than :data:`MAX_ORDER` rows.
     """
-    rows = tuple(check_vector(r, f"{name}[{i}]")
-                 for i, r in enumerate(check_list(value, name, "rows (lists of numbers)")))
+    rows = tuple(check_vector(r, f"{name}[{i}]") for i, r in enumerate(
+        check_list(value, name, "rows (lists of numbers)", MAX_ORDER)))
     n = len(rows) if size is None else size
     if n == 0 or len(rows) != n or any(len(r) != n for r in rows):
         shape = f"rows of lengths {[len(r) for r in rows]}"

@@ -93,6 +93,7 @@ from .results import (
     compare_stem,
     expected_dir,
 )
+from .runner import CommandParser, UsageError, run_command
 
 __all__ = ["NOTEBOOK_ORDER", "ARTEFACTS", "SECTIONS", "BEYOND_STEMS", "ReportError",
            "templates_dir", "collect_environment", "tex_to_html", "math_to_html", "render",
@@ -424,8 +425,15 @@ def _swap_in(partial: Path, out: Path, previous: Path) -> None:
         raise
 
 
+PROG = "python -m resetlab.paper.report"
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """CLI: write the reproduction report; 1 (naming each problem) if an input is missing.
+
+    A bad argument (a ``--build`` or ``--expected`` that is not a folder, an ``--expected``
+    holding no expected file, an ``--out`` that is a file, an option argparse refuses) or no
+    checkout is one line on stderr with exit code 2, before anything is read.
 
     Parameters
     ----------
@@ -435,17 +443,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     Returns
     -------
     int
-        The exit status: 0 if the report was written, 1 otherwise.
+        The exit status: 0 if the report was written, 1 if an input is missing or unreadable
+        (every problem named, one per line), 2 for a bad argument or no checkout.
 
     Raises
     ------
     SystemExit
-        With status 2 for arguments argparse refuses, and 0 for ``--help``.
+        With status 2 for arguments argparse refuses (one line), and 0 for ``--help``.
     """
-    import argparse
+    return run_command(PROG, _main, argv)
 
-    p = argparse.ArgumentParser(prog="python -m resetlab.paper.report",
-                                description=main.__doc__.splitlines()[0])
+
+def _main(argv: Sequence[str]) -> int:
+    p = CommandParser(prog=PROG, description=main.__doc__.splitlines()[0])
     p.add_argument("--build", default=None,
                    help="build directory holding results/, notebooks/ and figures/ "
                         "(default: build/ of the checkout)")
@@ -453,13 +463,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--expected", default=None,
                    help="folder of the paper's values (default: expected/ of the checkout)")
     args = p.parse_args(argv)
+    for option, folder in (("--build", args.build), ("--expected", args.expected)):
+        if folder is not None and (not folder or not Path(folder).is_dir()):
+            raise UsageError(f"{option} {folder!r} is not a folder")
+    if args.expected is not None and not any(Path(args.expected).glob("*.csv")):
+        raise UsageError(f"--expected {args.expected!r} holds no expected file (*.csv)")
+    if args.out is not None and (not args.out or (Path(args.out).exists()
+                                                  and not Path(args.out).is_dir())):
+        raise UsageError(f"--out {args.out!r} must name a folder")
     try:
         index = build_report(args.build, args.out, args.expected)
-    except ReportError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
-    except FileNotFoundError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+    except ReportError as exc:  # the build is incomplete: every problem, one per line
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 1
     print(f"wrote {index}")
     return 0

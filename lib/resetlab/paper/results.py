@@ -45,7 +45,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .._files import atomic_open
+from .._files import atomic_open, decimal_number
 from ..units import mag_to_db, rad_to_deg, rad_to_hz
 
 __all__ = [
@@ -561,23 +561,26 @@ def print_verdicts(rows: Iterable[ResultRow], *, case: bool = False, tag: str = 
 
 
 def _parse_float(text: str, what: str) -> float:
+    """A cell as a plain decimal number (``float`` would also take ``1_0``, ``inf``, ``nan``):
+    the compare command reads results files a user may pass (``--build DIR``)."""
     try:
-        out = float(text)
-    except ValueError:
-        raise ValueError(f"{what}: not a number: {text!r}") from None
-    if not math.isfinite(out):
-        raise ValueError(f"{what}: not finite: {text!r}")
-    return out
+        return decimal_number(text)
+    except ValueError as exc:
+        raise ValueError(f"{what}: not a number: {exc}") from None
 
 
 def _read_csv(path: Path, header: Sequence[str]) -> list[tuple[int, dict[str, str]]]:
     if not path.is_file():
         raise FileNotFoundError(f"no such file: {path}")
-    with path.open(newline="") as fh:
-        reader = csv.DictReader(fh)
-        if tuple(reader.fieldnames or ()) != tuple(header):
-            raise ValueError(f"{path}: header must be {','.join(header)}; got {reader.fieldnames}")
-        rows = [(i + 2, r) for i, r in enumerate(reader)]
+    try:
+        with path.open(newline="", encoding="utf-8") as fh:
+            reader = csv.DictReader(fh)
+            if tuple(reader.fieldnames or ()) != tuple(header):
+                raise ValueError(f"{path}: header must be {','.join(header)}; got "
+                                 f"{reader.fieldnames}")
+            rows = [(i + 2, r) for i, r in enumerate(reader)]
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{path}: not UTF-8 text (byte {exc.start}: {exc.reason})") from None
     if not rows:
         raise ValueError(f"{path}: no rows")
     for line, r in rows:

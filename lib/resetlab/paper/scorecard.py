@@ -92,7 +92,7 @@ from .measures import (
     resets_scan,
 )
 from .results import read_results, result
-from .spec import load_spec
+from .spec import SpecError, load_spec
 from .virtual_stage import DEFAULT_MODEL, TABLE_VII_HZ, VirtualStage, load_virtual_stage
 
 __all__ = [
@@ -955,7 +955,10 @@ def score_beside_cases(specs: Sequence[Path | str] = (), *, quick: bool = False,
     ----------
     specs : sequence of path
         Controller files (:func:`resetlab.paper.spec.load_spec`), each built on the
-        calibrated stage; a file whose name repeats a card's is told apart by its file name.
+        calibrated stage. A file whose ``name`` is a paper case's (``"Case 7"``) is
+        told apart by its file name (``"Case 7 (case7.json)"``); two files whose cards
+        would have one name are refused (the cards are keyed by it: one would overwrite
+        the other).
     quick : bool
         The notebooks' quick grids (see :func:`score`).
     map : callable
@@ -969,15 +972,31 @@ def score_beside_cases(specs: Sequence[Path | str] = (), *, quick: bool = False,
     Raises
     ------
     resetlab.paper.spec.SpecError, resetlab.paper.spec.SpecTypeError
-        If a file is not a valid controller (naming the field).
+        If a file is not a valid controller (naming the field), or two files give their
+        cards one name (field ``name``, naming both files); before any loop is built.
     resetlab.loop.UnstableLoopError
         If a controller's base-linear loop is unstable on the stage.
     """
-    loops = {f"Case {k}": paper_spec(k).loop() for k in range(1, 8)}
+    cases = [f"Case {k}" for k in range(1, 8)]
+    named: dict[str, tuple[Path, object]] = {}  # card name -> (file, spec), in file order
+    read_from: dict[str, Path] = {}  # spec name -> the file it was read from
     for path in specs:
         spec = load_spec(path)
-        name = spec.name if spec.name not in loops else f"{spec.name} ({Path(path).name})"
-        loops[name] = spec.loop()
+        if spec.name in read_from:
+            same = Path(path).resolve() == read_from[spec.name].resolve()
+            raise SpecError("name", (
+                f"{spec.name!r} is given twice (the file is listed twice)" if same else
+                f"{spec.name!r} is also the name of {read_from[spec.name]}") + ": every "
+                "controller scored needs a name of its own (the cards are keyed by it, one "
+                "would overwrite the other); rename one", str(path))
+        read_from[spec.name] = Path(path)
+        name = spec.name if spec.name not in cases else f"{spec.name} ({Path(path).name})"
+        if name in named:  # a name of the form "Case 7 (case7.json)" given literally
+            raise SpecError("name", f"the card {name!r} is also the card of "
+                                    f"{named[name][0]}: rename one", str(path))
+        named[name] = (Path(path), spec)
+    loops = {name: paper_spec(k).loop() for k, name in enumerate(cases, start=1)}
+    loops.update({name: spec.loop() for name, (_, spec) in named.items()})
     return {name: score(loop, quick=quick, map=map) for name, loop in loops.items()}
 
 

@@ -119,6 +119,16 @@ its rational fit (:func:`resetlab.lti.shaping_filter`).
 powers of ``s`` [s in rad/s], finite, ``den`` non-empty with a non-zero leading
 coefficient, proper (``deg num <= deg den``); a shaping ``tf`` must be stable.
 
+**Bounds.** Numbers are refused beyond bounds no physical controller reaches (each
+message names the field, the value and the bound; the reasons are in
+:mod:`resetlab.paper._spec_fields`): a frequency ``_hz`` in ``[1e-6, 1e9]`` Hz, a
+quality factor (``q_num``, ``q_den``, ``Q``) in ``[1e-6, 1e6]``, a ``tf`` coefficient
+at most ``1e100`` in magnitude, ``lambda`` at most 8, every other number (gains,
+``D_R``, the entries of ``A_R``, ``B_R``, ``C_R``) at most ``1e15``; a block holds at
+most 32 notches, reset-element states or polynomial degree. A file is read up to
+1 MiB, as UTF-8 (a byte-order mark dropped), its lists and objects nested at most 64
+levels.
+
 Errors name the field by its path (``tracking.notches[1].q_num``), its value
 and what is allowed, and start with the file they come from:
 :class:`SpecError` (a ``ValueError``: missing, unknown or out-of-range fields,
@@ -155,7 +165,7 @@ from pathlib import Path
 import control as ct
 import numpy as np
 
-from .._files import write_text
+from .._files import FileContentError, parse_json, read_user_text, write_text
 from ..cglp import CgLp, cglp_omega_r, design_cglp
 from ..hosidf import hosidf
 from ..loop import DualLoop, UnstableLoopError
@@ -163,6 +173,10 @@ from ..lti import evaluate, lowpass, notch, nrc, nrc_gain, pi_controller, shapin
 from ..reset import ResetElement
 from ..units import deg_to_rad, hz_to_rad, rad_to_deg
 from ._spec_fields import (
+    MAX_COEFFICIENT,
+    MAX_LAMBDA,
+    MAX_ORDER,
+    QUALITY,
     FieldError,
     SpecError,
     SpecTypeError,
@@ -207,6 +221,14 @@ __all__ = [
 SCHEMA = "resetlab.controller/1"
 #: The folder of the seven case files inside the package.
 SPECS_RESOURCE = "data/specs"
+#: Largest controller file read [bytes]: with the largest blocks allowed (32 states, 32
+#: notches) a file stays below 100 kB; a larger one is no controller file.
+SPEC_MAX_BYTES = 2**20
+#: What a block's arithmetic raises when its numbers, each within the bounds, still meet
+#: beyond floating point (an ill-conditioned fit, an overflow): refused naming the spec. A
+#: RuntimeWarning is among them for a run that turns warnings into errors (``-W error``).
+_NUMERICAL_ERRORS = (np.linalg.LinAlgError, OverflowError, ZeroDivisionError,
+                     FloatingPointError, RuntimeWarning)
 
 
 class _Block:
@@ -324,7 +346,8 @@ class TfBlock(_Block):
     _FIELDS = (("num", "num"), ("den", "den"))
 
     def __post_init__(self) -> None:
-        num, den = check_vector(self.num, "num"), check_vector(self.den, "den")
+        num, den = (check_vector(v, key, limit=MAX_COEFFICIENT, max_items=MAX_ORDER + 1)
+                    for v, key in ((self.num, "num"), (self.den, "den")))
         if not num:
             raise SpecError("num", "must hold at least one coefficient; got []")
         if not den or den[0] == 0:
@@ -385,8 +408,8 @@ class NotchBlock(_Block):
 
     def __post_init__(self) -> None:
         set_fields(self, f_hz=check_positive(self.f_hz, "f_hz", "Hz"),
-                   q_num=check_positive(self.q_num, "q_num", "-"),
-                   q_den=check_positive(self.q_den, "q_den", "-"))
+                   q_num=check_positive(self.q_num, "q_num", "-", QUALITY),
+                   q_den=check_positive(self.q_den, "q_den", "-", QUALITY))
 
     def build(self) -> ct.TransferFunction:
         """The notch filter (:func:`resetlab.lti.notch`).
@@ -443,7 +466,8 @@ class TrackingBlock(_Block):
             raise SpecError("k_p", "must be non-zero; got 0.0")
         f_i = check_positive(self.f_i_hz, "f_i_hz", "Hz")
         notches = tuple(check_instance(n, f"notches[{i}]", (NotchBlock,), False)
-                        for i, n in enumerate(check_list(self.notches, "notches", "notches")))
+                        for i, n in enumerate(check_list(self.notches, "notches", "notches",
+                                                         MAX_ORDER)))
         set_fields(self, k_p=k_p, f_i_hz=f_i, notches=notches,
                    f_lpf_hz=check_positive(self.f_lpf_hz, "f_lpf_hz", "Hz"))
 
@@ -756,7 +780,8 @@ class PaperShaping(_Block):
     def __post_init__(self) -> None:
         f_l = check_positive(self.f_L_hz, "f_L_hz", "Hz")
         set_fields(self, f_L_hz=f_l, f_H_hz=check_above(self.f_H_hz, "f_H_hz", f_l, "f_L_hz", "Hz"),
-                   lam=check_number(self.lam, "lambda"), Q=check_positive(self.Q, "Q", "-"),
+                   lam=check_number(self.lam, "lambda", MAX_LAMBDA),
+                   Q=check_positive(self.Q, "Q", "-", QUALITY),
                    fit_order=check_integer(self.fit_order, "fit_order", 1, 8))
 
     def build(self, reset_bl: ct.LTI) -> ct.TransferFunction:
@@ -899,7 +924,9 @@ class ControllerSpec(_Block):
         TypeError
             If ``plant`` is neither a python-control LTI nor a plant object.
         SpecError
-            If an NRC damping block meets a plant without a finite DC gain.
+            If an NRC damping block meets a plant without a finite DC gain, or the
+            rational fit of the paper's shaping filter fails for its values (field
+            ``shaping``).
         """
         plant = load_stage() if plant is None else plant
         if not (isinstance(plant, ct.LTI) or callable(plant)):
@@ -913,7 +940,14 @@ class ControllerSpec(_Block):
         elif isinstance(self.reset, ResetMatrices) and self.reset.linear_part is not None:
             c_t = self.reset.linear_part.build() * c_t
         if isinstance(self.shaping, PaperShaping):
-            shaping = _paper_shaping_of(self.shaping, self.reset)
+            try:
+                shaping = _paper_shaping_of(self.shaping, self.reset)
+            except (*_NUMERICAL_ERRORS, ValueError) as exc:
+                raise SpecError("shaping", f"the rational fit of C_L "
+                                           f"(resetlab.lti.shaping_filter) fails for these "
+                                           f"values ({type(exc).__name__}: {exc}): change "
+                                           f"f_L_hz, f_H_hz, lambda or fit_order",
+                                self.source) from None
         else:
             shaping = None if self.shaping is None else self.shaping.build()
         if isinstance(self.damping, NrcDamping):
@@ -946,7 +980,9 @@ class ControllerSpec(_Block):
             With ``check_stability``, if the base-linear closed loop is unstable (the
             message names the spec's file and name).
         TypeError, SpecError
-            As :meth:`loop_blocks`.
+            As :meth:`loop_blocks`; SpecError too if the loop's arithmetic fails in
+            floating point (a ``LinAlgError`` or an overflow: values, each within its
+            bounds, far from a physical controller's together).
 
         Examples
         --------
@@ -965,6 +1001,10 @@ class ControllerSpec(_Block):
             return DualLoop(plant, **blocks, check_stability=check_stability)
         except UnstableLoopError as exc:
             raise UnstableLoopError(f"{self._label()}: {exc}") from exc
+        except _NUMERICAL_ERRORS as exc:  # e.g. a closed loop of an overflowing realisation
+            raise SpecError("", f"the loop of spec {self.name!r} cannot be computed in floating "
+                                f"point ({type(exc).__name__}: {exc}); a value is far from a "
+                                f"physical controller's", self.source) from None
 
 
 # -- reading and writing ----------------------------------------------------------------------
@@ -1054,7 +1094,7 @@ def _tf_or_null(data: object, path: str) -> TfBlock | None:
 
 
 def _notches(data: object, path: str) -> tuple[NotchBlock, ...]:
-    items = check_list(data, path, 'notch objects {"f_hz", "q_num", "q_den"}')
+    items = check_list(data, path, 'notch objects {"f_hz", "q_num", "q_den"}', MAX_ORDER)
     return tuple(_parse(NotchBlock, n, f"{path}[{i}]") for i, n in enumerate(items))
 
 
@@ -1144,7 +1184,8 @@ def spec_from_json(text: str, source: str = "") -> ControllerSpec:
     Raises
     ------
     SpecError, SpecTypeError
-        As :func:`load_spec`, the messages starting with ``source``.
+        As :func:`load_spec` (invalid JSON, nesting deeper than 64 levels, a bad field),
+        the messages starting with ``source``.
     TypeError
         If ``text`` or ``source`` is not a string.
 
@@ -1160,9 +1201,11 @@ def spec_from_json(text: str, source: str = "") -> ControllerSpec:
                         f"{type(source).__name__}")
     try:
         try:
-            data = json.loads(text, object_pairs_hook=_no_duplicates)
-        except json.JSONDecodeError as exc:
-            raise SpecError("", f"not valid JSON ({exc})") from None
+            data = parse_json(text, object_pairs_hook=_no_duplicates)
+        except FieldError:  # a duplicate field, from the hook
+            raise
+        except ValueError as exc:  # not JSON, or nested more than 64 levels
+            raise SpecError("", str(exc)) from None
         return _spec_from_data(data, source)
     except FieldError as exc:
         raise exc.moved(source=source) from None
@@ -1187,9 +1230,11 @@ def load_spec(source: str | os.PathLike | Mapping) -> ControllerSpec:
         If the file does not exist.
     SpecError
         A ``ValueError`` naming the file and the field (``tracking.notches[1].q_num``):
-        invalid JSON, an unknown schema version, a missing or unknown field (with
-        the allowed ones, and the right name for a wrong unit suffix), a value out
-        of range, a phase lead no CgLp reaches.
+        a file larger than 1 MiB or not UTF-8 (the byte's offset named), invalid JSON,
+        lists and objects nested more than 64 levels, an unknown schema version, a
+        missing or unknown field (with the allowed ones, and the right name for a wrong
+        unit suffix), a value out of range or beyond the bounds of the module docstring,
+        a phase lead no CgLp reaches.
     SpecTypeError
         A ``TypeError`` naming the file and the field, for a value of the wrong type.
     TypeError
@@ -1227,9 +1272,11 @@ def load_spec(source: str | os.PathLike | Mapping) -> ControllerSpec:
         raise TypeError(f"source must be a path (str or os.PathLike) or a mapping; "
                         f"got {type(source).__name__}")
     path = Path(source)
-    if not path.is_file():
-        raise FileNotFoundError(f"no controller spec at {path}")
-    return spec_from_json(path.read_text(encoding="utf-8"), str(path))
+    try:
+        text = read_user_text(path, "controller spec", max_bytes=SPEC_MAX_BYTES)
+    except FileContentError as exc:  # too large, or not UTF-8
+        raise SpecError("", exc.reason, str(path)) from None
+    return spec_from_json(text, str(path))
 
 
 def spec_to_json(spec: ControllerSpec) -> str:

@@ -50,7 +50,7 @@ from numpy.typing import NDArray
 from scipy.optimize import least_squares
 
 from .. import experiment, signals
-from .._files import write_text
+from .._files import parse_json, read_user_text, write_text
 from .._validate import count, describe, finite_scalar, positive_scalar
 from ..hysteresis import PrandtlIshlinskii
 from ..plant import ModalPlant
@@ -591,16 +591,19 @@ def load_virtual_stage(model: str = DEFAULT_MODEL, path: Path | str | None = Non
 
     Raises
     ------
+    FileNotFoundError
+        If ``path`` is given and is not a file.
     ValueError
-        If ``model`` is unknown or the file does not hold it.
+        If ``model`` is unknown, the file is not UTF-8 JSON (the message names the file and
+        where), or it does not hold the model.
     """
     model = _model(model)
     if path is None:
         text = resources.files(__package__).joinpath(VIRTUAL_STAGE_RESOURCE).read_text()
         where = f"package data resetlab.paper/{VIRTUAL_STAGE_RESOURCE}"
     else:
-        text, where = Path(path).read_text(), str(path)
-    data = json.loads(text)
+        text, where = read_user_text(path, "virtual stage file"), str(path)
+    data = parse_json(text)
     try:
         d = data["models"][model]
         return VirtualStage(model, d["amplitude_um"], d["noise_std_um"], d["width_ratio"],

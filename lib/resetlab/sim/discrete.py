@@ -69,6 +69,35 @@ whose delay already describes the sampled system (e.g. a tf with a Pade
 approximation of a measured delay), give the model and the delay as
 ``DelayedPlant(system, delay)`` instead. Every plant must be strictly proper.
 
+**A long delay: a ring buffer, not refused.** The buffer ``u[k-1], ..., u[k-m-1]`` is part
+of the closed loop's state (one state per sample) for a delay of up to
+:data:`STATE_DELAY_LIMIT` (64) whole samples: the suite's stage (200 us, ``m = 6`` at
+30 us) among them, whose numbers are unchanged bit for bit. A longer
+delay (as states, a kernel of straight-line code with a few lines per state: its first
+run took 25 s for 100 samples, 72 s for 300 and 10 minutes for 1000 on the project's
+machine) keeps the buffer's first 1 to 4 samples and its last 1
+to 5 (the plant's inputs ``q[m-1]``, ``q[m]`` among them) as states, and its middle, a
+multiple of 4 samples (:attr:`ClosedLoopMatrices.ring_delay`), in a ring buffer of the
+kernel (:mod:`resetlab.sim.kernel`): the same delay line, simulated exactly, in a kernel
+whose size does not depend on the delay (one compiled kernel serves every long delay of
+a loop with the same ``m mod 4``). The matrices are those of the all-states loop with
+the ring's rows and columns taken out (:meth:`ClosedLoopMatrices.expanded` puts them
+back, entry for entry), and the kernel's sums are the same; only the outputs' products
+``H F`` and ``H G`` (taken by BLAS over fewer columns) may differ in the last bit. The
+ring's samples still count in the divergence check, and
+:meth:`DiscreteLoop.closed_loop_poles` finds the poles of the whole loop.
+
+**Sampling checked.** Tustin maps the closed left half-plane one to one onto the closed
+unit disk (``s = (2/dt)(z - 1)/(z + 1)``): a block keeps its stability and its DC gain
+whatever its frequencies, but a continuous frequency ``omega`` lands at
+``(2/dt) atan(omega dt/2)``, always below the Nyquist frequency ``pi/dt``. A controller
+block (``C_pre``, ``C_s``, ``C_par``, ``C_pos``, ``C_d``, the reset element's flow)
+with a pole or a zero (a notch's frequency) at or above Nyquist is thus distorted, not
+wrong: :func:`discretise` warns (:class:`~resetlab.warnings.SamplingWarning`, naming the
+block, the frequency and Nyquist) and goes on. The plant is exact (ZOH) at every
+frequency and is not checked. The paper's blocks lie below 8 kHz, half the 16.7 kHz
+Nyquist frequency of 30 us.
+
 **Residual against the continuous analysis.** :meth:`DiscreteLoop.base_linear_open_loop`
 evaluates ``L_bl(e^{j omega dt})`` from the discrete blocks. For the paper's
 Case 7 controllers around the test plant of ``tests/test_simulate.py``
@@ -92,6 +121,7 @@ toolbox's free-mass loop with and without its nonlinearity-shaping filters).
 from __future__ import annotations
 
 import threading
+import warnings
 from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import KW_ONLY, dataclass, field
@@ -99,15 +129,16 @@ from dataclasses import KW_ONLY, dataclass, field
 import control as ct
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.linalg import expm, matrix_balance
+from scipy.linalg import eigvals, expm, matrix_balance
 
 from .._fingerprint import fingerprint
 from .._validate import as_frequencies, positive_scalar, siso_lti
 from ..loop import DualLoop, ResetLoop
 from ..reset import ResetElement
+from ..warnings import SamplingWarning
 
-__all__ = ["ClosedLoopMatrices", "DiscretePlant", "DiscreteLoop", "discretise",
-           "discretise_reset_element", "shared_discretisation"]
+__all__ = ["STATE_DELAY_LIMIT", "ClosedLoopMatrices", "DiscretePlant", "DiscreteLoop",
+           "discretise", "discretise_reset_element", "shared_discretisation"]
 
 
 # -- discrete blocks ----------------------------------------------------------------------
@@ -207,11 +238,19 @@ class ClosedLoopMatrices:
         ``B_d/2``, ``(n_r,)``.
     gamma : ndarray
         Reset factors, ``(n_r,)``.
+    ring_delay : int
+        Samples of the plant's input delay held in the kernel's ring buffer instead of as
+        states (0: none, the whole delay is states; see the module docstring, Plant):
+        ``z[ring_target]`` is updated to ``z[ring_source]`` of ``ring_delay`` samples
+        before (0 before the run's start), and its row of ``F`` and ``G`` is zero.
+    ring_source, ring_target : int
+        The delay-buffer states before and after the ring (-1 without a ring).
 
     Notes
     -----
     The arrays are read-only (the kernel packs them once per object,
-    :func:`resetlab.sim.kernel.pack`).
+    :func:`resetlab.sim.kernel.pack`). :meth:`expanded` gives the same loop with the ring's
+    samples as states.
     """
 
     F: NDArray[np.float64]
@@ -226,6 +265,9 @@ class ClosedLoopMatrices:
     to_discrete: NDArray[np.float64]
     half_input: NDArray[np.float64]
     gamma: NDArray[np.float64]
+    ring_delay: int = 0
+    ring_source: int = -1
+    ring_target: int = -1
 
     def __post_init__(self) -> None:
         for name in ("F", "G", "H", "J", "H_er", "J_er", "to_continuous", "to_discrete",
@@ -236,8 +278,41 @@ class ClosedLoopMatrices:
 
     @property
     def n_states(self) -> int:
-        """Number of states ``n_z`` of the closed loop."""
+        """Number of states ``n_z`` of the closed loop (the ring buffer's samples aside)."""
         return self.F.shape[0]
+
+    def expanded(self) -> ClosedLoopMatrices:
+        """The same closed loop with the ring buffer's samples as states (itself without one).
+
+        The ``ring_delay`` states go between ``ring_source`` and ``ring_target``, each the
+        one before it one sample later: the matrices of the loop as it was assembled with
+        its whole delay as states, entry for entry.
+
+        Returns
+        -------
+        ClosedLoopMatrices
+            Without a ring buffer (``n_states + ring_delay`` states).
+        """
+        d, t = self.ring_delay, self.ring_target
+        if d == 0:
+            return self
+        n = self.n_states
+        old = np.concatenate([np.arange(t), np.arange(t, n) + d])  # where each state goes
+        F = np.zeros((n + d, n + d))
+        F[np.ix_(old, old)] = self.F
+        F[np.arange(t, t + d + 1), np.arange(t - 1, t + d)] = 1.0  # source -> ring -> target
+        G = np.zeros((n + d, 3))
+        G[old] = self.G
+
+        def wide(rows):
+            out = np.zeros(rows.shape[:-1] + (n + d,))
+            out[..., old] = rows
+            return out
+
+        start = self.reset_start + (d if self.reset_start >= t else 0)
+        return ClosedLoopMatrices(F, G, wide(self.H), self.J, wide(self.H_er), self.J_er, start,
+                                  self.reset_states, self.to_continuous, self.to_discrete,
+                                  self.half_input, self.gamma)
 
     @property
     def reset_input_is_error(self) -> bool:
@@ -331,8 +406,15 @@ class DiscreteLoop:
         -------
         ndarray of complex
             The poles [-]; all inside the unit circle for a stable loop.
+
+        Notes
+        -----
+        With a plant delay held in the ring buffer (more than :data:`STATE_DELAY_LIMIT`
+        samples) the poles are those of :meth:`ClosedLoopMatrices.expanded`, one per sample
+        of the delay too: a dense eigenvalue problem of that size (seconds for a few
+        thousand samples).
         """
-        return np.linalg.eigvals(self.matrices.F)
+        return np.linalg.eigvals(self.matrices.expanded().F)
 
 
 def _response(sys: ct.StateSpace | None, z: NDArray[np.complex128]) -> NDArray[np.complex128]:
@@ -432,8 +514,9 @@ def _assemble(dt: float, plant: DiscretePlant, reset: ResetElement | None, reset
     """
     given = dict(c_pre=c_pre, shaping=shaping, reset_flow=reset_flow, c_par=c_par,
                  c_pos=c_pos, damping=damping)
-    sizes = [plant.n_states, plant.n_buffer] + [0 if given[b] is None else given[b].nstates
-                                                for b in _BLOCKS]
+    head, ring = _ring_split(plant)
+    sizes = [plant.n_states, plant.n_buffer - ring] + [0 if given[b] is None
+                                                       else given[b].nstates for b in _BLOCKS]
     off = np.concatenate([[0], np.cumsum(sizes)]).astype(int)
     nz = int(off[-1])
     sl = dict(zip(("plant", "buffer") + _BLOCKS,
@@ -471,7 +554,7 @@ def _assemble(dt: float, plant: DiscretePlant, reset: ResetElement | None, reset
         F[rows] += np.outer(vec, sig[0])
         G[rows] += np.outer(vec, sig[1])
 
-    _plant_rows(F, plant, sl["plant"], off[1], u, drive)
+    _plant_rows(F, plant, sl["plant"], off[1], u, drive, head, ring)
     inputs = dict(c_pre=e, shaping=er, reset_flow=er, c_par=er, c_pos=v, damping=ym)
     for name in _BLOCKS:
         sys = given[name]
@@ -480,24 +563,56 @@ def _assemble(dt: float, plant: DiscretePlant, reset: ResetElement | None, reset
             drive(sl[name], sys.B[:, 0], inputs[name])
     H = np.vstack([s[0] for s in (y, e, es, ur, u)])
     J = np.vstack([s[1] for s in (y, e, es, ur, u)])
+    q = int(off[1]) + head  # the ring's target: the buffer state after it
+    rings = dict(ring_delay=ring, ring_source=q - 1, ring_target=q) if ring else {}
     return ClosedLoopMatrices(F, G, H, J, er[0], er[1],
-                              *_reset_map(dt, reset, int(sl["reset_flow"].start)))
+                              *_reset_map(dt, reset, int(sl["reset_flow"].start)), **rings)
 
 
-def _plant_rows(F, plant: DiscretePlant, rows: slice, q0: int, u, drive) -> None:
-    """Plant and delay-buffer rows: ``x+ = phi x + gamma_a u[k-m-1] + gamma_b u[k-m]``."""
+#: Whole samples of a plant's delay up to which its delay buffer is part of the closed loop's
+#: state (the suite's loops: a few samples); a longer delay is held in a ring buffer.
+STATE_DELAY_LIMIT = 64
+
+
+def _ring_split(plant: DiscretePlant) -> tuple[int, int]:
+    """``(head, ring)``: the delay-buffer states ``q[head : head + ring]`` held in the kernel's
+    ring buffer instead of as states (``ring = 0``: none, for a delay of at most
+    :data:`STATE_DELAY_LIMIT` whole samples). The ring starts at a state index that is a
+    multiple of 4 and holds a multiple of 4 samples, so the kernel's sums over blocks of four
+    states are the same as with the ring's samples as states; the plant's inputs ``q[m-1]``,
+    ``q[m]`` stay after it."""
+    m = plant.delay_samples
+    if m <= STATE_DELAY_LIMIT:
+        return 0, 0
+    head = (-plant.n_states) % 4 or 4  # q[0] (the input u itself) and up to a multiple of 4
+    ring = (m - 1 - head) // 4 * 4
+    return (head, ring) if ring > 0 else (0, 0)
+
+
+def _plant_rows(F, plant: DiscretePlant, rows: slice, q0: int, u, drive, head: int = 0,
+                ring: int = 0) -> None:
+    """Plant and delay-buffer rows: ``x+ = phi x + gamma_a u[k-m-1] + gamma_b u[k-m]``.
+
+    Buffer state ``q[i]`` (``u[k-1-i]``) is the column ``q0 + i``, or ``q0 + i - ring`` after
+    the ``ring`` states from ``q[head]`` that the ring buffer holds (:func:`_ring_split`);
+    the state after them, ``q[head + ring]``, has no row: the ring feeds it."""
     m, nb = plant.delay_samples, plant.n_buffer
+
+    def col(i):
+        return q0 + (i if i < head or not ring else i - ring)
+
     F[rows, rows] = plant.phi
     if m == 0:
         drive(rows, plant.gamma_b, u)  # u[k] itself
     else:
-        F[rows, q0 + m - 1] += plant.gamma_b  # buffer q[i] holds u[k-1-i]
+        F[rows, col(m - 1)] += plant.gamma_b  # buffer q[i] holds u[k-1-i]
     if nb > m:
-        F[rows, q0 + m] += plant.gamma_a
+        F[rows, col(m)] += plant.gamma_a
     if nb:
         drive(slice(q0, q0 + 1), np.ones(1), u)
         for i in range(1, nb):
-            F[q0 + i, q0 + i - 1] = 1.0
+            if not ring or not head <= i <= head + ring:  # the ring's samples and its target
+                F[col(i), col(i - 1)] = 1.0
 
 
 def _reset_map(dt: float, reset: ResetElement | None, start: int) -> tuple:
@@ -516,6 +631,58 @@ def _block_names(loop: ResetLoop) -> dict[str, str]:
     pos = "tracking (c_pos)" if isinstance(loop, DualLoop) else "c_pos"
     return dict(plant="plant", c_pre="c_pre", shaping="shaping", c_par="c_par", c_pos=pos,
                 damping="damping")
+
+
+def _poles_zeros(sys: ct.LTI) -> tuple[NDArray[np.complex128], NDArray[np.complex128]]:
+    """The finite poles and zeros of a SISO model: the roots of a transfer function's
+    denominator and numerator, or the eigenvalues of a state space and the finite ones of
+    its Rosenbrock pencil, balanced first (a millisecond, against python-control's several)."""
+    if isinstance(sys, ct.TransferFunction):
+        num, den = (np.atleast_1d(np.asarray(c, dtype=float)) for c in (sys.num[0][0],
+                                                                         sys.den[0][0]))
+        return np.roots(den), np.roots(num)
+    ss = _balanced(sys)
+    n = ss.nstates
+    if n == 0:
+        return np.zeros(0, complex), np.zeros(0, complex)
+    pencil = np.block([[ss.A, ss.B], [ss.C, ss.D]])
+    mass = np.zeros_like(pencil)
+    mass[:n, :n] = np.eye(n)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        zeros = eigvals(pencil, mass)
+    return np.linalg.eigvals(ss.A), zeros[np.isfinite(zeros)]
+
+
+def _check_sampling(name: str, sys: ct.LTI | None, dt: float, stacklevel: int) -> None:
+    """:class:`~resetlab.warnings.SamplingWarning` if the continuous block ``sys``, about to be
+    discretised with Tustin, has a pole or a zero (a notch's frequency is its zeros') at or
+    above the Nyquist frequency ``pi/dt``, naming the highest."""
+    if sys is None or isinstance(sys, ct.FrequencyResponseData):
+        return  # no model: refused where it would be sampled
+    poles, zeros = _poles_zeros(sys)
+    roots = [("pole", abs(p)) for p in poles] + [("zero", abs(z)) for z in zeros]
+    if not roots:
+        return
+    kind, w = max(roots, key=lambda kr: kr[1])
+    nyquist = np.pi / dt
+    if w >= nyquist * (1 - 1e-9):
+        warnings.warn(
+            f"{name} has a {kind} at {w / (2 * np.pi):.6g} Hz (|s| = {w:.6g} rad/s), at or "
+            f"above the Nyquist frequency {nyquist / (2 * np.pi):.6g} Hz (pi/dt = "
+            f"{nyquist:.6g} rad/s, dt = {dt!r} s): Tustin maps it to "
+            f"{np.arctan(w * dt / 2) / (np.pi * dt):.6g} Hz, below Nyquist, so the sampled "
+            f"{name} is distorted there; sample faster or keep the block below Nyquist",
+            SamplingWarning, stacklevel=stacklevel)
+
+
+def _check_blocks_sampling(loop: ResetLoop, dt: float) -> None:
+    """:func:`_check_sampling` for every block that Tustin discretises (the reset flow too)."""
+    names = _block_names(loop)
+    for attr in ("c_pre", "shaping", "c_par", "c_pos", "damping"):
+        _check_sampling(names[attr], getattr(loop, attr), dt, stacklevel=5)
+    if loop.reset is not None:
+        _check_sampling("reset (the reset element's flow)", loop.reset.base_linear, dt,
+                        stacklevel=5)
 
 
 def _refuse_measured(loop: ResetLoop) -> None:
@@ -556,12 +723,22 @@ def discretise(loop: ResetLoop, dt: float) -> DiscreteLoop:
         If ``dt`` is not > 0, the plant is not strictly proper, or its delay is
         shorter than ``dt/2``.
 
+    Warns
+    -----
+    SamplingWarning
+        If a block discretised with Tustin (``C_pre``, ``C_s``, ``C_par``, ``C_pos``,
+        ``C_d``, the reset element's flow) has a pole or a zero at or above the Nyquist
+        frequency ``pi/dt``: the message names the block, the frequency and Nyquist
+        (:class:`resetlab.warnings.SamplingWarning`; the discretisation goes on,
+        distorted there: module docstring).
+
     Notes
     -----
     Tustin for ``C_pre``, ``C_par``, ``C_pos`` (``C_t``), ``C_d``, ``C_s`` and the
     reset flow; exact ZOH and delay ``tau - dt/2`` for every plant given with a
     delay (ModalPlant, DelayedPlant), exact ZOH alone for a plain python-control
-    plant (module docstring). Discretising takes milliseconds (the matrix
+    plant (module docstring); a delay of more than :data:`STATE_DELAY_LIMIT` samples
+    is held in the kernel's ring buffer. Discretising takes milliseconds (the matrix
     exponentials and Tustin transforms of every block), far more than a short
     simulation: pass the DiscreteLoop to the run functions. Given a continuous
     loop instead, they discretise it through a small cache keyed by the loop's
@@ -621,6 +798,7 @@ def _discretise(loop: ResetLoop, dt: float, shared: bool) -> DiscreteLoop:
                         f"got {type(loop).__name__}")
     dt = positive_scalar(dt, "dt", unit="s")
     _refuse_measured(loop)
+    _check_blocks_sampling(loop, dt)
     plant = _block("plant", loop.plant, dt, shared, lambda: _discrete_plant(loop.plant, dt))
     reset = loop.reset
     flow = None if reset is None else _tustin(reset.base_linear, dt, balance=False)
@@ -692,6 +870,11 @@ def shared_discretisation(loop: ResetLoop, dt: float) -> DiscreteLoop:
     ------
     TypeError, ValueError
         As :func:`discretise`.
+
+    Warns
+    -----
+    SamplingWarning
+        As :func:`discretise`, when the loop is discretised (not when it is remembered).
     """
     if not isinstance(loop, ResetLoop):
         return discretise(loop, dt)  # raises the TypeError
@@ -742,14 +925,27 @@ def discretise_reset_element(reset: ResetElement, shaping: ct.LTI | None, dt: fl
     Raises
     ------
     TypeError
-        If ``reset`` is not a ResetElement or ``shaping`` not a python-control LTI.
+        If ``reset`` is not a ResetElement or ``shaping`` not a python-control LTI (or is
+        measured frequency-response data: it has no realisation).
     ValueError
         If ``dt`` is not > 0 or ``shaping`` is not SISO continuous-time.
+
+    Warns
+    -----
+    SamplingWarning
+        If the element's flow or ``shaping`` has a pole or a zero at or above ``pi/dt``
+        (:func:`discretise`).
     """
     if not isinstance(reset, ResetElement):
         raise TypeError(f"reset must be a ResetElement; got {type(reset).__name__}")
     siso_lti(shaping, "shaping", allow_none=True)
+    if isinstance(shaping, ct.FrequencyResponseData):
+        raise TypeError("shaping is measured frequency-response data "
+                        "(control.FrequencyResponseData), which has no realisation to sample; "
+                        "fit a model to the data first")
     dt = positive_scalar(dt, "dt", unit="s")
+    _check_sampling("reset (the reset element's flow)", reset.base_linear, dt, stacklevel=4)
+    _check_sampling("shaping", shaping, dt, stacklevel=4)
     plant, flow, cs = _empty_plant(dt), _tustin(reset.base_linear, dt, False), _tustin(shaping, dt)
     return DiscreteLoop(dt, plant, None, None, reset, flow, cs,
                         _assemble(dt, plant, reset, flow, shaping=cs))

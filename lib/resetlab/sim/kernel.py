@@ -44,6 +44,15 @@ step). How it is fast:
   (it adds exactly 0). The clamps are branch-free (one loop the compiler vectorises, the sum
   in index order after it): with 64 plays a step of the paper's loop costs about 1.5 times
   the plain one (``make bench``).
+- **A ring buffer for a long plant delay.** A delay of more than
+  :data:`~resetlab.sim.discrete.STATE_DELAY_LIMIT` samples leaves most of its buffer out of
+  the state (:attr:`~resetlab.sim.discrete.ClosedLoopMatrices.ring_delay`): the generated
+  code keeps those samples in an array of the delay plus :data:`CHECK_EVERY` values (so that
+  a replay from the last good check finds its inputs unchanged), writes the state before
+  the ring into it each step and reads the state after it from the sample written ``delay``
+  steps before; the divergence check takes the ring's samples too. The delay is a value of
+  the loop, not a literal: every long delay of one loop pattern shares one compiled kernel.
+  A loop without a ring gets the code it always had, character for character.
 - **Threads, not OpenMP.** A single run executes in the calling thread. Many runs are
   split into chunks and run by a pool of Python threads (the kernel releases the GIL),
   one per core: nothing spin-waits when a parallel region ends, so a call costs the
@@ -104,7 +113,10 @@ class _Layout:
     without / with noise or disturbance; ``blocks[i]``: per block, its terms; ``rest[i]``:
     the last columns' terms; ``outs[o]`` / ``outs_nd[o]``: the ``J`` terms of output ``o``.
     ``entries[p]`` is ``(matrix, i, j)`` of value ``p``; ``no`` is the number of output
-    rows carried in ``za`` (5, or 6 with ``e_r``).
+    rows carried in ``za`` (5, or 6 with ``e_r``). With a ring buffer (a long plant delay,
+    :attr:`~resetlab.sim.discrete.ClosedLoopMatrices.ring_delay`), state ``ring_target``
+    is updated to state ``ring_source`` of ``ring_delay`` samples before, and the delay
+    (a whole number) is the value after the entries.
     """
 
     n: int
@@ -119,6 +131,8 @@ class _Layout:
     outs_nd: list
     hr: int
     entries: list
+    ring_source: int = -1
+    ring_target: int = -1
 
 
 def _needs_er(m: ClosedLoopMatrices) -> bool:
@@ -166,15 +180,17 @@ def _layout(m: ClosedLoopMatrices) -> _Layout:
     for o in (3, 4):  # u_r and u corrected by the change of the reset states
         for i in range(nr):
             entries.append(("H", o, r0 + i))
-    return _Layout(n, r0, nr, no, start, start_nd, blocks, rest, outs, outs_nd, hr, entries)
+    return _Layout(n, r0, nr, no, start, start_nd, blocks, rest, outs, outs_nd, hr, entries,
+                   m.ring_source if m.ring_delay else -1, m.ring_target if m.ring_delay else -1)
 
 
 def _key(m: ClosedLoopMatrices) -> str:
     """Hash of the pattern: sizes, reset position, whether the jump has its own ``e_r`` row,
     and the nonzero masks of the stacked ``[F; H F]``, ``[G; H G]`` and ``J`` (the variant
     with an input nonlinearity appends ``-pi`` to it, :func:`run`)."""
+    ring = f" ring {m.ring_source} {m.ring_target}" if m.ring_delay else ""  # not the delay
     h = hashlib.sha256(f"{_TEMPLATE_VERSION} {m.n_states} {m.reset_start} "
-                       f"{m.reset_states} {int(_needs_er(m))}".encode())
+                       f"{m.reset_states} {int(_needs_er(m))}{ring}".encode())
     mats = _stacked(m)
     for name in ("FA", "GA", "J"):
         h.update(np.ascontiguousarray(mats[name] != 0).tobytes())
@@ -214,13 +230,15 @@ def _source(lay: _Layout, cache: bool, act: bool = False) -> str:
     n, r0, nr, no = lay.n, lay.r0, lay.nr, lay.no
     names = _OUT + ("er",) * (no - 5)
     e_r = "er" if no > 5 else "e"  # the reset element's input
+    ring = lay.ring_target >= 0  # a ring buffer of the plant's delay (module discrete)
     lines: list[str] = []
 
     def emit(indent: int, text: str) -> None:
         lines.append(" " * indent + text)
 
     emit(0, f'"""resetlab kernel, generated (template {_TEMPLATE_VERSION}): n={n}, r0={r0}, '
-            f'nr={nr}{", e_r" if no > 5 else ""}{", input nonlinearity" if act else ""}."""')
+            f'nr={nr}{", e_r" if no > 5 else ""}{", input nonlinearity" if act else ""}'
+            f'{", ring buffer" if ring else ""}."""')
     emit(0, "import numba")
     emit(0, "import numpy as np")
     emit(0, "")
@@ -242,6 +260,10 @@ def _source(lay: _Layout, cache: bool, act: bool = False) -> str:
     emit(8, "i = runs[q]")
     emit(8, "li = run_loop[i]")
     emit(8, "v = V[li]")
+    if ring:  # the delay's samples; CHECK_EVERY more, so that a replay finds its inputs
+        emit(8, f"dly = int(v[{len(lay.entries)}])")
+        emit(8, f"nring = dly + {CHECK_EVERY}")
+        emit(8, "ring = np.zeros(nring)")
     if nr:
         emit(8, "Ti = T[li]")
         emit(8, "Mi = M[li]")
@@ -314,6 +336,10 @@ def _source(lay: _Layout, cache: bool, act: bool = False) -> str:
         emit(ind, "up = ag * acc")
         emit(ind, "UP[k] = up")
         emit(ind, "w2 = w2 + (up - u)")
+    if ring:  # the state before the ring, dly samples ago (0 before the start), then now
+        emit(ind, "kk = k - k0")
+        emit(ind, "rv = ring[(kk + nring - dly) % nring]")
+        emit(ind, f"ring[kk % nring] = z{lay.ring_source}")
     # the sweep: za+ = [F; H F] z + [G; H G] w, row by row in the column sweep's order
     with_start = [i for i in range(n + no) if lay.start_nd[i]]
     if with_start and act:  # w2 carries the operator's part at every step
@@ -330,6 +356,8 @@ def _source(lay: _Layout, cache: bool, act: bool = False) -> str:
         parts = [f"a{i}"] if lay.start_nd[i] else []
         parts += [b for b in (_block(t, None) for t in lay.blocks[i]) if b is not None]
         parts += _products(lay.rest[i])
+        if i == lay.ring_target:
+            parts = ["rv"]  # its row is zero: the ring feeds it
         emit(ind, f"n{i} = {_sum(parts) if parts else '0.0'}")
     for i in range(n):
         emit(ind, f"z{i} = n{i}")
@@ -343,6 +371,12 @@ def _source(lay: _Layout, cache: bool, act: bool = False) -> str:
         emit(ind + 4, f"a = abs(z{i})")
         emit(ind + 4, "total += a")
         emit(ind + 4, "big = max(big, a)")
+    if ring:  # the ring's samples are states of the loop: the last dly values written
+        emit(ind + 4, "kk = k - k0")
+        emit(ind + 4, "for j in range(1, dly + 1):")
+        emit(ind + 8, "a = abs(ring[(kk - j + nring) % nring])")
+        emit(ind + 8, "total += a")
+        emit(ind + 8, "big = max(big, a)")
     emit(ind + 4, "if big > bound or not np.isfinite(total):")
     emit(ind + 8, "if every == 1:")
     emit(ind + 12, "fail_step[i] = k - 1 - k0")
@@ -477,7 +511,8 @@ class PackedLoop:
         Hash of the sparsity pattern (loops with one key share one compiled function).
     values : ndarray
         The nonzero entries of ``F, G, H, J`` in the order of the generated code, then
-        the ``u_r`` and ``u`` rows of ``H`` on the reset states.
+        the ``u_r`` and ``u`` rows of ``H`` on the reset states (then the ring buffer's
+        delay in samples, if the loop has one).
     to_continuous, to_discrete : ndarray
         The reset map ``M^-1`` and ``M``, ``(n_r, n_r)``.
     half_input, gamma : ndarray
@@ -513,7 +548,8 @@ def pack(m: ClosedLoopMatrices) -> PackedLoop:
     if p is None:
         lay = _layout(m)
         mats = _stacked(m)
-        values = np.array([mats[a][i, j] for a, i, j in lay.entries], dtype=float)
+        values = np.array([mats[a][i, j] for a, i, j in lay.entries]
+                          + ([float(m.ring_delay)] if m.ring_delay else []), dtype=float)
         q = m.reset_states
         key = _key(m)
         _LAYOUTS.setdefault(key, lay)

@@ -31,7 +31,6 @@ step, ``make bench``); many runs are spread over the cores by threads; a call co
 
 from __future__ import annotations
 
-import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -39,7 +38,7 @@ import control as ct
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validate import describe, finite_scalar, positive_scalar
+from .._validate import describe, finite_scalar, numeric_array, positive_scalar, rng_seed
 from ..hysteresis import PrandtlIshlinskii
 from ..loop import ResetLoop
 from ..reset import ResetElement
@@ -140,11 +139,7 @@ class SimulationResult:
 
 
 def _reference(reference: ArrayLike, name: str, ndim: int) -> NDArray[np.float64]:
-    try:
-        arr = np.asarray(reference, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name} must be an array of real numbers; "
-                        f"got {describe(reference)}") from exc
+    arr = numeric_array(reference, name, "an array of real numbers")
     if arr.ndim != ndim:
         shape = "1-D (samples)" if ndim == 1 else "2-D (runs, samples)"
         raise ValueError(f"{name} must be {shape}; got shape {arr.shape}")
@@ -232,7 +227,8 @@ def noise_source(noise_std: float, seed: int | None) -> tuple | None:
     noise_std : float
         Standard deviation [plant output units], finite and >= 0 (0: no noise).
     seed : int or None
-        Seed of ``numpy.random.default_rng``, an integer >= 0 (checked only with noise).
+        Seed of ``numpy.random.default_rng``, an integer >= 0 or None (checked on every
+        call, with noise or without).
 
     Returns
     -------
@@ -242,19 +238,16 @@ def noise_source(noise_std: float, seed: int | None) -> tuple | None:
     Raises
     ------
     TypeError
-        If ``noise_std`` is not a real number or ``seed`` not an integer.
+        If ``noise_std`` is not a real number or ``seed`` not None or an integer.
     ValueError
         If ``noise_std`` is negative or not finite, or ``seed`` negative.
     """
+    seed = rng_seed(seed)
     std = finite_scalar(noise_std, "noise_std")
     if std < 0:
         raise ValueError(f"noise_std must be >= 0 [plant output units]; got {std!r}")
     if std == 0:
         return None
-    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, numbers.Integral)):
-        raise TypeError(f"seed must be None or an integer >= 0; got {describe(seed)}")
-    if seed is not None and seed < 0:
-        raise ValueError(f"seed must be None or an integer >= 0; got {seed!r}")
     return np.random.default_rng(seed), std
 
 
@@ -269,6 +262,7 @@ def _noise(noise_std: float, seed, shape: tuple) -> NDArray[np.float64]:
 def _noise_arg(noise: ArrayLike | None, noise_std: float, seed, shape: tuple
                ) -> NDArray[np.float64]:
     """The measurement noise: the samples given (``noise``), or drawn (``noise_std``)."""
+    rng_seed(seed)  # a bad seed is refused with noise or without
     if noise is None:
         return _noise(noise_std, seed, shape)
     if finite_scalar(noise_std, "noise_std") != 0:
@@ -430,8 +424,9 @@ def simulate(loop: ResetLoop | DiscreteLoop, reference: ArrayLike, dt: float | N
     disturbance : array_like, optional
         Input disturbance ``d[k]`` added to ``u`` [plant input units], same length.
     seed : int, optional
-        Seed of the noise: ``n = numpy.random.default_rng(seed).normal(0,
-        noise_std, len(reference))``.
+        Seed of the noise, an integer >= 0 (checked on every call, with noise or
+        without): ``n = numpy.random.default_rng(seed).normal(0, noise_std,
+        len(reference))``.
     noise : array_like, optional
         The measurement noise ``n[k]`` itself [plant output units], same length, finite
         (e.g. coloured noise from :func:`resetlab.noise_from_psd`); instead of
@@ -452,15 +447,23 @@ def simulate(loop: ResetLoop | DiscreteLoop, reference: ArrayLike, dt: float | N
     TypeError
         If ``loop`` is not a ResetLoop (DualLoop included) or a DiscreteLoop, a block
         of the loop is measured frequency-response data (:func:`discretise`),
-        ``reference`` is not numeric, ``seed`` is not an integer or
-        ``input_nonlinearity`` is not a PrandtlIshlinskii operator.
+        ``reference`` is not real numbers (text, booleans, complex numbers and
+        Python objects are refused), ``seed`` is not None or an integer (checked with
+        noise or without) or ``input_nonlinearity`` is not a PrandtlIshlinskii operator.
     ValueError
         If ``dt`` is missing for a ResetLoop or does not match a DiscreteLoop,
         ``reference`` is not 1-D and finite with at least 2 samples,
-        ``noise_std < 0``, ``disturbance`` or ``noise`` has another length or is not
-        finite, or ``noise`` is given with ``noise_std`` or ``seed``.
+        ``noise_std < 0``, ``seed`` is negative, ``disturbance`` or ``noise`` has
+        another length or is not finite, or ``noise`` is given with ``noise_std`` or
+        ``seed``.
     SimulationDivergedError
         If a state exceeds :data:`DIVERGENCE_BOUND` or is not finite.
+
+    Warns
+    -----
+    SamplingWarning
+        When a continuous loop is discretised here and a block has a pole or a zero at
+        or above the Nyquist frequency ``pi/dt`` (:func:`discretise`).
 
     Notes
     -----
@@ -536,6 +539,11 @@ def simulate_many(loops: ResetLoop | DiscreteLoop | Sequence[ResetLoop | Discret
     SimulationDivergedError
         If a run diverges (the first such run is named).
 
+    Warns
+    -----
+    SamplingWarning
+        As :func:`simulate`.
+
     Examples
     --------
     The PI alone and with the CgLp, on the same 300 rad/s reference in one call
@@ -603,10 +611,17 @@ def simulate_reset_element(reset: ResetElement, e_r: ArrayLike, dt: float, *,
     Raises
     ------
     TypeError
-        If ``reset`` is not a ResetElement or ``shaping`` not a python-control LTI.
+        If ``reset`` is not a ResetElement or ``shaping`` not a python-control LTI (or is
+        measured frequency-response data: it has no realisation).
     ValueError
         If ``dt`` is not > 0, ``e_r`` is not 1-D and finite, or ``shaping`` is not
         SISO continuous-time.
+
+    Warns
+    -----
+    SamplingWarning
+        If the element's flow or ``shaping`` has a pole or a zero at or above the
+        Nyquist frequency ``pi/dt`` (:func:`discretise`).
 
     Examples
     --------
