@@ -7,6 +7,7 @@ import shutil
 import pytest
 
 from resetlab.paper import results as ex
+from resetlab.paper.compare import main as compare_main
 
 HEADER = ",".join(ex.EXPECTED_HEADER)
 COMPUTED = {"omega_r", "omega_f", "omega_b", "pm", "gm", "omega_c"}  # never a design input
@@ -230,7 +231,7 @@ def test_cli_names_failing_rows_and_errors(tmp_path, capsys):
     rows = [ex.result(r.artefact, r.case, r.quantity, r.value + 5.0 if r.key in moved else r.value,
                       r.unit) for r in rows]
     ex.write_results("open_loop", rows, tmp_path)
-    code = ex.main(["closed_loop", "open_loop", "cglp_hosidf", "--build", str(tmp_path)])
+    code = compare_main(["closed_loop", "open_loop", "cglp_hosidf", "--build", str(tmp_path)])
     n = sum(r.kind == "reproduced" for r in closed + opened)
     m = sum(r.kind == "input" for r in opened)
     k = sum(r.kind == "known deviation" for r in closed + opened)
@@ -250,7 +251,7 @@ def test_cli_names_failing_rows_and_errors(tmp_path, capsys):
 def test_cli_passes_on_perfect_results(tmp_path, capsys):
     for stem, rows in _all_rows().items():
         ex.write_results(stem, _perfect_results(rows), tmp_path)
-    assert ex.main(["--build", str(tmp_path)]) == 0
+    assert compare_main(["--build", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert ("170 of 170 published results reproduced within tolerance; 93 of 93 design inputs "
             "transcribed; 55 of 55 known deviations unchanged") in out
@@ -265,7 +266,7 @@ def test_cli_counts_the_examples_as_their_own_targets(tmp_path, capsys):
         rows = ex.load_expected(stem)
         n += sum(r.kind == "reproduced" for r in rows)
         ex.write_results(stem, _perfect_results(rows), tmp_path)
-    assert ex.main([*stems, "--build", str(tmp_path)]) == 0
+    assert compare_main([*stems, "--build", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert f"{n} of {n} own targets met" in out
     assert "published results" not in out

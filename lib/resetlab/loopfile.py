@@ -210,17 +210,20 @@ def save_loop(loop: ResetLoop, path: str | Path, *, name: str = "",
 
     Examples
     --------
-    The paper's Case 7 loop and the same loop read back, on the same plant:
+    A PI and a 20 deg CgLp on a mass-spring-damper, and the same loop read back:
 
     >>> import tempfile
     >>> from pathlib import Path
+    >>> import control as ct
     >>> import numpy as np
     >>> import resetlab as rl
-    >>> from resetlab.paper import paper_case
-    >>> loop = paper_case(7)
+    >>> cg = rl.design_cglp(np.deg2rad(20.0), 200.0, 100.0, gamma=0.0)
+    >>> G = ct.tf([1e6], [1, 200, 1e6])
+    >>> loop = rl.DualLoop(G, None, cg.linear_part * rl.pi_controller(0.3, 600.0),
+    ...                    reset=cg.reset_element)
     >>> with tempfile.TemporaryDirectory() as tmp:
-    ...     back = rl.load_loop(rl.save_loop(loop, Path(tmp) / "case7.json", name="Case 7"))
-    >>> w = np.geomspace(100.0, 1e4, 50)
+    ...     back = rl.load_loop(rl.save_loop(loop, Path(tmp) / "mine.json", name="mine"))
+    >>> w = np.geomspace(10.0, 1e4, 50)
     >>> bool(np.array_equal(back.open_loop(w, 3), loop.open_loop(w, 3)))
     True
     """

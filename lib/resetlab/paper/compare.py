@@ -1,7 +1,8 @@
 """``python -m resetlab.paper.compare [STEM ...] [--build DIR]``: the side-by-side comparison.
 
 A module of its own so that ``python -m`` does not run a module the package has already
-imported (:mod:`resetlab.paper.results`, whose :func:`~resetlab.paper.results.main` it calls).
+imported (:mod:`resetlab.paper.results`, whose :func:`~resetlab.paper.results.compare_stems`
+it calls).
 
 Its arguments are checked first: a stem that has no ``expected/<stem>.csv`` (a path, ``../x``),
 a ``--build`` that is not a folder, no checkout, a bad option are each one line on stderr with
@@ -44,8 +45,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _compare(argv: Sequence[str]) -> int:
-    # the options of resetlab.paper.results.main, checked here before it runs
-    p = CommandParser(prog=PROG, description=results.main.__doc__.splitlines()[0])
+    p = CommandParser(prog=PROG, description=results.compare_stems.__doc__.splitlines()[0])
     p.add_argument("stems", nargs="*", help="notebook stems (default: the paper's, every "
                    "expected/*.csv but the library's examples)")
     p.add_argument("--build", default=None, help="build directory holding results/ "
@@ -57,7 +57,7 @@ def _compare(argv: Sequence[str]) -> int:
         raise UsageError(f"no expected/<stem>.csv for {unknown}; the stems are {known}")
     if args.build is not None and (not args.build or not Path(args.build).is_dir()):
         raise UsageError(f"--build {args.build!r} is not a folder")
-    return results.main(argv)
+    return results.compare_stems(args.stems, args.build)
 
 
 if __name__ == "__main__":

@@ -75,7 +75,7 @@ __all__ = [
     "compare_stem",
     "count_within",
     "paper_stems",
-    "main",
+    "compare_stems",
 ]
 
 ROOT_VARIABLE = "RESETLAB_ROOT"
@@ -1253,39 +1253,29 @@ def paper_stems() -> list[str]:
     return sorted(x.stem for x in expected_dir().glob("*.csv") if x.stem not in EXAMPLE_STEMS)
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """CLI: print the comparison of every (or the named) stem; 1 on a mismatch.
+def compare_stems(stems: Sequence[str] = (), build: Path | str | None = None) -> int:
+    """Print the comparison of every (or the named) stem; 1 on a mismatch.
 
     Each stem's table ends with its summary line; the grand total follows, and
     on a mismatch every failing row (FAIL, missing, MOVED, RECOVERED) and every
-    stem that could not be compared (error) is listed.
+    stem that could not be compared (error) is listed. The command line is
+    :mod:`resetlab.paper.compare`'s.
 
     Parameters
     ----------
-    argv : sequence of str, optional
-        ``[STEM ...] [--build DIR]``; default ``sys.argv[1:]``.
+    stems : sequence of str
+        Notebook stems; empty: the paper's (every ``expected/*.csv`` but the library's
+        examples).
+    build : path, optional
+        Build directory holding ``results/``; default ``build/`` of the checkout.
 
     Returns
     -------
     int
         The exit status: 0 if every row passes, 1 otherwise.
-
-    Raises
-    ------
-    SystemExit
-        With status 2 for arguments argparse refuses, and 0 for ``--help``.
     """
-    import argparse
-
-    p = argparse.ArgumentParser(prog="python -m resetlab.paper.compare",
-                                description=main.__doc__.splitlines()[0])
-    p.add_argument("stems", nargs="*", help="notebook stems (default: the paper's, every "
-                   "expected/*.csv but the library's examples)")
-    p.add_argument("--build", default=None, help="build directory holding results/ "
-                   "(default: build/ of the checkout)")
-    args = p.parse_args(argv)
-    build = args.build or build_dir()
-    stems = args.stems or paper_stems()
+    build = build or build_dir()
+    stems = list(stems) or paper_stems()
     total = Summary()
     failing: list[tuple[str, ComparisonRow]] = []
     for stem in stems:
