@@ -178,7 +178,7 @@ CASES = [
      r"tracking\.k_p: must be at most 1e15 in magnitude.*; got 1e\+300"),
     ("spec 5000-digit f_a_hz", lambda tmp: _spec(tmp, ("damping", "f_a_hz"),
                                                   raw="9" * 5000), SpecError,
-     r"damping\.f_a_hz: must be in \[1e-6, 1e9\] \[Hz\]"),
+     r"damping\.f_a_hz: must be finite; got inf"),  # parse_json reads it as a float
     ("spec 1e999 literal", lambda tmp: _spec(tmp, ("tracking", "k_p"), raw="-1e999"),
      SpecError, r"tracking\.k_p: must be finite; got -inf"),
     ("spec f_i_hz 1e300", lambda tmp: _spec(tmp, ("tracking", "f_i_hz"), 1e300), SpecError,
@@ -188,7 +188,7 @@ CASES = [
                                                    1e-300), SpecError,
      r"tracking\.notches\[0\]\.f_hz: must be in \[1e-6, 1e9\] \[Hz\].*got 1e-300"),
     ("spec Q 1e-300", lambda tmp: _spec(tmp, ("shaping", "Q"), 1e-300), SpecError,
-     r"shaping\.Q: must be in \[1e-6, 1e6\] \[-\] \(no filter's quality factor"),
+     r"shaping\.Q: must be in \[1e-6, 1e6\] \(no filter's quality factor.*got 1e-300"),
     ("spec lambda 50", lambda tmp: _spec(tmp, ("shaping", "lambda"), 50), SpecError,
      r"shaping\.lambda: must be at most 8 in magnitude \(a rational fit of order <= 8"),
     ("spec A_R entry 1e300", lambda tmp: _spec(tmp, ("reset",), {**ELEMENT, "A_R": [[-1e300]]}),

@@ -1,65 +1,93 @@
-"""The field checks of controller files: their errors and value validators.
+"""The controller files' JSON Schema, checked with jsonschema, and the errors naming a field.
 
 Shared by the blocks and the reader of :mod:`resetlab.paper.spec` (an underscore module
-made for sharing): every check names the field by its path (``tracking.notches[1].q_num``),
-the value as its JSON reader would write it, and what is allowed. Hand-written because the
-messages name a misspelt field's nearest known name and a wrong unit suffix, which the
-JSON Schema validators available do not.
+made for sharing). The schema, ``data/schema/controller.schema.json`` (package data, JSON
+Schema draft 2020-12, ``$id`` ``urn:resetlab:schema:resetlab.controller/1``), is the one
+statement of what a field may hold: its type, its range, whether it is required, and what
+it means in which unit. :func:`validate` checks a file's data, or one block's, against it
+with jsonschema (the schema loaded once, jsonschema imported on first use:
+:func:`resetlab._extras.require` names the ``paper`` extra when it is missing), and turns
+the most relevant error into a :class:`SpecError` or :class:`SpecTypeError` that names the
+field by its path (``tracking.notches[1].q_num``), the value and what is allowed.
 
-**Bounds.** A number of a controller file is refused, by field, beyond bounds that no
-physical controller reaches, so that a slip (``1e300``, a 400-digit integer) is named where
-it is read rather than ending in an ``OverflowError`` or a ``LinAlgError`` of the loop's
-arithmetic, which names nothing:
+**One error, the most relevant.** Of all the errors jsonschema finds,
+:func:`jsonschema.exceptions.best_match` picks one with :func:`relevance` as its key: the
+shallowest (the one that says the most is wrong), and at one depth a rule on the object as
+a whole (a CgLp given both by corners and by phase lead), then an unknown field, then a
+missing one (a misspelt name explains both), then a wrong type, then a wrong value. One,
+because the exceptions carry one field, and because a misspelt block makes every field below
+it an error too.
 
-- a frequency [Hz] lies in ``[1e-6, 1e9]`` (:data:`FREQUENCY_HZ`): a micro-hertz corner
-  has a period of 11.6 days, a gigahertz one lies above the clock of the fastest sampled
-  controller; inside it, the squares of the angular frequencies of a few notches in series
-  stay far from the doubles' range (an ``omega^2`` of ``1e-300`` underflows to 0), and
-  the grids the analysis puts a decade or two around a corner stay inside the
-  frequencies the core evaluates (1e-12 .. 1e12 rad/s);
-- a quality factor lies in ``[1e-6, 1e6]`` (:data:`QUALITY`; the paper's are 0.7..40);
-- a polynomial coefficient of a ``tf`` block [powers of rad/s] is at most ``1e100`` in
-  magnitude (:data:`MAX_COEFFICIENT`: a polynomial of degree 8 with every root at 1e9 Hz
-  has coefficients below 1e88);
-- every other number (a gain, ``D_R``, an entry of ``A_R`` [1/s], ``B_R``, ``C_R``) is at
-  most ``1e15`` in magnitude (:data:`MAX_NUMBER`: no loop gain reaches it, and ``A_R`` in
-  1/s reaches it only for a corner above 1e14 Hz), and ``lambda`` at most 8
-  (:data:`MAX_LAMBDA`: a fit of order <= 8 follows no steeper fractional lead);
-- a block holds at most 32 notches, states or polynomial degree (:data:`MAX_ORDER`),
-  checked before its items are read: a list of a million notches is refused, not built.
+**The messages** are written from the schema rather than taken from jsonschema's (which
+name neither the path nor the unit): the allowed range from ``minimum``/``maximum`` (a unit
+from the field's suffix, ``_hz``: Hz), the reason for a bound from the description of the
+kind of value it is (``$defs/frequency_hz``: "a micro-hertz to a gigahertz: no controller's
+frequency lies outside"), the fields allowed in an object from its ``properties``, and for
+an unknown field the nearest known one. The nearest is found by hand before
+:func:`difflib.get_close_matches` is asked, because edit distance misses the slips this
+format invites: a wrong unit suffix (``f_i_rad``, ``f_i`` for ``f_i_hz``), an angular
+frequency (``omega_lpf`` for ``f_lpf_hz``) and ``lam`` for ``lambda``.
+
+**Numbers.** The validator is draft 2020-12's with a type checker in which a number is a
+finite real (never a boolean, as in the schema), an array a list or a tuple and an object
+any mapping: JSON has no NaN or infinity, but Python's :mod:`json` reads ``NaN``,
+``Infinity`` and ``1e999`` as such, and a block built in Python holds tuples. A non-finite
+number is a :class:`SpecError` ("must be finite"), any other wrong type a
+:class:`SpecTypeError`. An integer is one in JSON Schema's sense: ``2.0`` is the integer 2.
+
+**What stays in Python** (in :mod:`resetlab.paper.spec`, after the schema), because JSON
+Schema has no way to compare one field with another nor to solve for a pole:
+
+- relations between fields: ``f_f_hz > f_l_hz`` (a CgLp by corners), ``f_H_hz > f_L_hz``
+  (the paper's shaping filter), a ``tf`` block proper (``deg num <= deg den``, leading
+  zeros of ``num`` not counted), a reset element's shapes (``A_R`` square, ``A_rho`` of
+  its order and diagonal, ``B_R`` and ``C_R`` of as many entries); a notch has none (its
+  two quality factors are free);
+- physics: a phase lead that some CgLp reaches (:func:`resetlab.design_cglp` solves for
+  ``omega_f``), a stable ``tf`` shaping filter (its poles); and, when a loop is built, the
+  plant's DC gain for the NRC and the rational fit of the paper's shaping filter;
+- what precedes the data: the file's size, UTF-8 and nesting (:mod:`resetlab._files`), a
+  key given twice in one object (the parser's hook: a schema sees the parsed object), and
+  the schema version, checked first so that a file of another version is named as such
+  rather than validated against this one;
+- a block built in Python holding blocks of the right classes (:func:`check_instance`).
+
+**Cost.** jsonschema takes some 50 us a field. The validators are made once, from the
+schema with its references resolved (looking them up was half the time), and a block
+built in Python is checked against its own definition alone, the blocks it holds having
+been checked when they were built: the controller of a design point (five blocks, as
+:mod:`resetlab.paper.design_space` builds it) takes about 1.3 ms, against 0.3 ms with the
+hand-written checks this module held before, beside the 80-160 ms of the point's
+evaluation.
 """
 
 from __future__ import annotations
 
+import difflib
+import json
 import math
 import numbers
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from contextlib import contextmanager
+from functools import lru_cache
+from importlib import resources
 from typing import Any
 
+from .._extras import require
 from .._validate import describe
 
-__all__ = ["FieldError", "SpecError", "SpecTypeError", "join_path", "at_field", "show",
-           "check_number", "check_positive", "check_above", "check_integer", "check_string",
-           "check_list", "check_vector", "check_matrix", "check_instance", "set_fields",
-           "plain", "FREQUENCY_HZ", "QUALITY", "MAX_NUMBER", "MAX_COEFFICIENT", "MAX_LAMBDA",
-           "MAX_ORDER"]
+__all__ = ["FieldError", "SpecError", "SpecTypeError", "SCHEMA_FILE", "validate", "relevance",
+           "join_path", "at_field", "show", "check_instance", "set_fields", "plain"]
 
-#: The range of a frequency [Hz] of a controller file (module docstring, Bounds).
-FREQUENCY_HZ = (1e-6, 1e9)
-#: The range of a quality factor [-].
-QUALITY = (1e-6, 1e6)
-#: The largest magnitude of any other number (gains, matrix entries).
-MAX_NUMBER = 1e15
-#: The largest magnitude of a polynomial coefficient of a ``tf`` block.
-MAX_COEFFICIENT = 1e100
-#: The largest magnitude of the fractional exponent ``lambda`` of the paper's shaping filter.
-MAX_LAMBDA = 8.0
-#: The most notches, reset-element states or polynomial degree of a block.
-MAX_ORDER = 32
-_WHY = {MAX_NUMBER: "no physical controller's gain or rate reaches it",
-        MAX_COEFFICIENT: "no physical controller's polynomial reaches it",
-        MAX_LAMBDA: "a rational fit of order <= 8 follows no steeper fractional lead"}
+#: The schema inside the package :mod:`resetlab.paper`.
+SCHEMA_FILE = "data/schema/controller.schema.json"
+#: Precedence of the errors at one depth (:func:`relevance`): higher first.
+_PRECEDENCE = {"not": 5, "additionalProperties": 4, "required": 3, "type": 2}
+_UNITS = {"_hz": "Hz", "_deg": "deg", "_db": "dB"}
+_UNIT_SUFFIXES = ("_rad_per_s", "_rad_s", "_rads", "_rad", "_khz", "_hz", "_deg", "_db", "_s")
+_STEM_ALIASES = {"phi_l": "phase_lead", "phi": "phase_lead", "lam": "lambda"}
+_UNIT_NOTE = {"_hz": "frequencies are given in Hz, the unit in the name",
+              "_deg": "angles are given in degrees, the unit in the name"}
 
 
 # -- errors -----------------------------------------------------------------------------------
@@ -168,6 +196,9 @@ class SpecTypeError(FieldError, TypeError):
     """
 
 
+SpecTypeError.__module__ = "resetlab.paper.spec"
+
+
 @contextmanager
 def at_field(prefix: str):
     """Errors raised inside name their field below ``prefix``.
@@ -192,7 +223,135 @@ def at_field(prefix: str):
         raise exc.moved(prefix) from None
 
 
-# -- values -----------------------------------------------------------------------------------
+# -- the schema and its validator -------------------------------------------------------------
+def _is_real(value: object) -> bool:
+    if type(value) in (float, int):  # the usual case, without the abstract class's check
+        return True
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
+
+
+def _is_number(checker: object, value: object) -> bool:
+    """JSON Schema's number, in Python: a finite real (a boolean is none)."""
+    return _is_real(value) and (isinstance(value, numbers.Integral) or math.isfinite(value))
+
+
+def _is_integer(checker: object, value: object) -> bool:
+    """JSON Schema's integer: an integer, or a float without a fractional part."""
+    if not _is_real(value):
+        return False
+    return isinstance(value, numbers.Integral) or (isinstance(value, float) and value.is_integer())
+
+
+def _resolved(node: object, defs: Mapping, blocks: frozenset) -> object:
+    """``node`` with each ``$ref`` replaced by the definition it names, a reference to one of
+    ``blocks`` by ``true``.
+
+    The definition's keywords are merged into the referring schema (its annotations, which
+    hold the bound's reason, in place of the field's), or where a keyword is in both,
+    added as ``allOf`` (what a reference beside other keywords means): a level less to
+    descend per field.
+    """
+    if isinstance(node, list):
+        return [_resolved(n, defs, blocks) for n in node]
+    if not isinstance(node, dict):
+        return node
+    out = {k: _resolved(v, defs, blocks) for k, v in node.items() if k != "$ref"}
+    if "$ref" in node and node["$ref"].removeprefix("#/$defs/") not in blocks:
+        target = _resolved(defs[node["$ref"].removeprefix("#/$defs/")], defs, blocks)
+        if (out.keys() & target.keys()) - {"description", "title"}:
+            out["allOf"] = [*out.get("allOf", []), target]
+        else:
+            out = {k: v for k, v in out.items() if k not in ("description", "title")} | target
+    if out.get("then") == {} and "else" not in out:  # a condition on a block left out
+        del out["if"], out["then"]
+    if "allOf" in out:
+        out["allOf"] = [a for a in out["allOf"] if a]
+        if not out["allOf"]:
+            del out["allOf"]
+    return out
+
+
+@lru_cache(maxsize=None)
+def _validator(definition: str, deep: bool):
+    """The validator of the whole file (``""``) or of ``$defs/<definition>``, made once.
+
+    Its schema is the file's with the references resolved (the schema has no cycles; looking
+    them up is half of jsonschema's time); with ``deep`` false a block held by the block is
+    not checked again (a block built in Python holds blocks checked when they were built).
+    """
+    jsonschema = require("jsonschema", "paper", "resetlab.paper.spec checks controller files "
+                                                "against their JSON Schema with jsonschema")
+    base = jsonschema.Draft202012Validator
+    types = base.TYPE_CHECKER.redefine_many({
+        "number": _is_number, "integer": _is_integer,
+        "array": lambda checker, v: isinstance(v, list | tuple),
+        "object": lambda checker, v: isinstance(v, Mapping)})
+    cls = jsonschema.validators.extend(base, type_checker=types)
+    text = resources.files("resetlab.paper").joinpath(SCHEMA_FILE).read_text(encoding="utf-8")
+    schema = json.loads(text)
+    defs = schema.pop("$defs")
+    blocks = frozenset(() if deep else (k for k, d in defs.items() if d.get("type") == "object"))
+    root = defs[definition] if definition else schema
+    return cls(_resolved(root, defs, blocks)), jsonschema.exceptions.best_match
+
+
+def relevance(error: Any) -> tuple[int, int]:
+    """The key by which :func:`validate` ranks jsonschema's errors (the larger the first).
+
+    Parameters
+    ----------
+    error : jsonschema.ValidationError
+        An error.
+
+    Returns
+    -------
+    tuple of int
+        ``(-depth, precedence)``: the shallowest first, and at one depth a rule on the
+        object as a whole (``not``), then an unknown field, then a missing one, then a wrong
+        type, then any other.
+    """
+    return -len(error.path), _PRECEDENCE.get(error.validator, 0)
+
+
+def validate(data: object, definition: str = "", deep: bool = True) -> None:
+    """Check JSON data against the controller schema (or one of its ``$defs``).
+
+    Parameters
+    ----------
+    data : object
+        The parsed file (or a block's JSON object).
+    definition : str
+        ``""``: the whole file; else the name of the block's definition (``"notch"``).
+    deep : bool
+        Check the blocks ``data`` holds too; False: their objects only as far as the
+        block's own definition states (their ``type``), for a block built in Python, whose
+        blocks were checked when they were built.
+
+    Raises
+    ------
+    SpecTypeError
+        For a value of the wrong type (the most relevant error, :func:`relevance`).
+    SpecError
+        For any other error: a missing or unknown field, a value out of range, a number
+        not finite.
+    ImportError
+        If jsonschema (the ``paper`` extra) is not installed.
+
+    Examples
+    --------
+    >>> from resetlab.paper._spec_fields import validate
+    >>> validate({"f_hz": 1000.0, "q_num": -1.0, "q_den": 0.7}, "notch")
+    Traceback (most recent call last):
+    ...
+    resetlab.paper.spec.SpecError: q_num: must be in [1e-6, 1e6] (no filter's quality ...
+    """
+    validator, best_match = _validator(definition, deep)
+    error = best_match(validator.iter_errors(data), key=relevance)
+    if error is not None:
+        raise _field_error(error)
+
+
+# -- the messages -----------------------------------------------------------------------------
 def show(value: object) -> str:
     """A value as its JSON reader would recognise it (null, true, false) or its repr.
 
@@ -210,300 +369,133 @@ def show(value: object) -> str:
     return describe(value)
 
 
+def _path(parts: Sequence[str | int]) -> str:
+    out = ""
+    for p in parts:
+        out = f"{out}[{p}]" if isinstance(p, int) else join_path(out, str(p))
+    return out
+
+
 def _short(x: float) -> str:
     """``1e15``, ``1e-6``, ``1000``: a bound as the docs write it."""
     return f"{x:g}".replace("e+", "e").replace("e-0", "e-").replace("e0", "e")
 
 
-def _number_text(value: numbers.Real) -> str:
-    """A number for a message: its repr, or the head and length of a long integer."""
+def _number(value: object, schema: Mapping) -> str:
+    """A number for a message: its repr (as a float but in an integer's field), or the head
+    and length of a long integer."""
     if isinstance(value, numbers.Integral) and abs(int(value)) >= 10**20:
         digits = len(str(abs(int(value))))  # below 4300 digits: parse_json reads more as inf
         return f"{str(int(value))[:8]}... (an integer of {digits} digits)"
+    if isinstance(value, numbers.Real) and schema.get("type") != "integer":
+        return repr(float(value))
     return show(value)
 
 
-def check_number(value: object, name: str, limit: float = MAX_NUMBER) -> float:
-    """A finite real number, at most ``limit`` in magnitude.
+def _why(schema: Mapping) -> str:
+    return f" ({schema['description']})" if "description" in schema else ""
 
-    Parameters
-    ----------
-    value : object
-        The value read.
-    name : str
-        The field's path, for the message.
-    limit : float
-        The largest magnitude allowed (compared exactly: an integer of 400 digits is
-        refused, not converted to a float first).
 
-    Returns
-    -------
-    float
+def _noun(schema: Mapping) -> str:
+    """What a value of ``schema``'s type is: ``a number``, ``an object {...} or null``."""
+    kinds = schema["type"] if isinstance(schema["type"], list) else [schema["type"]]
+    words = {"number": "a number", "null": "null", "object": "an object {...}",
+             "boolean": "true or false", "string": schema.get("title", "a string"),
+             "array": "a list" + (f" of {schema['title']}" if "title" in schema else ""),
+             "integer": "an integer" + (f" {schema['minimum']}..{schema['maximum']}"
+                                        if {"minimum", "maximum"} <= schema.keys() else "")}
+    return " or ".join(words[k] for k in kinds)
 
-    Raises
-    ------
-    SpecTypeError
-        If ``value`` is not a real number (booleans included).
-    SpecError
-        If it is not finite, or above ``limit`` in magnitude.
-    """
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise SpecTypeError(name, f"must be a number; got {show(value)}")
-    if isinstance(value, numbers.Integral):
-        big = abs(int(value)) > limit
+
+def _range(schema: Mapping, field: str) -> str:
+    """The allowed range of a number: ``in (0, 1e15] [Hz] (why)``, ``an integer 1..8``."""
+    low, high = schema.get("exclusiveMinimum", schema.get("minimum")), schema.get("maximum")
+    if schema.get("type") == "integer":
+        return f"an integer {low}..{high}"
+    if low == -high and "minimum" in schema:
+        text = f"at most {_short(high)} in magnitude"
     else:
-        out = float(value)
-        if not math.isfinite(out):
-            raise SpecError(name, f"must be finite; got {out!r}")
-        big = abs(out) > limit
-    if big:
-        why = _WHY.get(limit, "")
-        raise SpecError(name, f"must be at most {_short(limit)} in magnitude"
-                              f"{f' ({why})' if why else ''}; got {_number_text(value)}")
-    return float(value)
+        text = f"in {'(' if 'exclusiveMinimum' in schema else '['}{_short(low)}, {_short(high)}]"
+    unit = next((u for sfx, u in _UNITS.items() if field.endswith(sfx)), "")
+    return f"{text}{f' [{unit}]' if unit else ''}{_why(schema)}"
 
 
-def check_positive(value: object, name: str, unit: str,
-                   bounds: tuple[float, float] | None = None) -> float:
-    """A finite number > 0, in ``bounds``; a frequency (``unit`` ``"Hz"``) in :data:`FREQUENCY_HZ`.
-
-    Parameters
-    ----------
-    value : object
-        The value read.
-    name : str
-        The field's path, for the message.
-    unit : str
-        Its unit, for the message; ``"Hz"`` bounds it to :data:`FREQUENCY_HZ`.
-    bounds : (float, float), optional
-        The range ``[low, high]`` allowed; default :data:`FREQUENCY_HZ` for ``"Hz"``, else
-        ``(0, MAX_NUMBER]``.
-
-    Returns
-    -------
-    float
-
-    Raises
-    ------
-    SpecTypeError, SpecError
-        As :func:`check_number`; SpecError if it is not > 0 or outside ``bounds``.
-    """
-    if bounds is None and unit == "Hz":
-        bounds = FREQUENCY_HZ
-    low, high = (0.0, MAX_NUMBER) if bounds is None else bounds
-    where = f"must be in [{_short(low)}, {_short(high)}] [{unit}] ({_range_why(bounds)})"
-    if isinstance(value, numbers.Real) and not isinstance(value, bool):
-        shown = repr(float(value)) if abs(value) < 1e20 else _number_text(value)
-        if value > high:  # compared exactly, an integer of any size too (nan: False)
-            raise SpecError(name, f"{where}; got {shown}")
-        if value <= 0:
-            raise SpecError(name, f"must be > 0 [{unit}]; got {shown}")
-    out = check_number(value, name, high)
-    if out < low:
-        raise SpecError(name, f"{where}; got {out!r}")
-    return out
+def _stem(key: str) -> str:
+    """A field name without its unit suffix, lower case, ``omega_``/``w_`` read as ``f_``."""
+    s = key.lower()
+    for suffix in _UNIT_SUFFIXES:
+        if s.endswith(suffix) and len(s) > len(suffix):
+            s = s[: -len(suffix)]
+            break
+    for prefix in ("omega_", "w_"):
+        if s.startswith(prefix):
+            s = "f_" + s[len(prefix):]
+    return _STEM_ALIASES.get(s, s)
 
 
-def _range_why(bounds: tuple[float, float] | None) -> str:
-    if bounds == FREQUENCY_HZ:
-        return "a micro-hertz to a gigahertz: no controller's frequency lies outside"
-    if bounds == QUALITY:
-        return "no filter's quality factor lies outside"
-    return "no physical controller's value lies outside"
+def _hint(key: str, known: Sequence[str]) -> str:
+    """`` (did you mean 'f_i_hz'? ...)`` for an unknown field, or nothing."""
+    for name in known:
+        if _stem(name) == _stem(key):
+            note = next((n for sfx, n in _UNIT_NOTE.items() if name.endswith(sfx)), "")
+            return f" (did you mean {name!r}?{' ' + note if note else ''})"
+    close = difflib.get_close_matches(key, list(known), n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
-def check_above(value: object, name: str, low: float, low_name: str, unit: str) -> float:
-    """A finite number above another field's value.
-
-    Parameters
-    ----------
-    value : object
-        The value read.
-    name : str
-        The field's path, for the message.
-    low : float
-        The bound (exclusive).
-    low_name : str
-        The bound's field, for the message.
-    unit : str
-        The unit, for the message.
-
-    Returns
-    -------
-    float
-
-    Raises
-    ------
-    SpecTypeError, SpecError
-        As :func:`check_positive`; SpecError if it is not > ``low``.
-    """
-    out = check_positive(value, name, unit)
-    if out <= low:
-        raise SpecError(name, f"must be > {low_name} = {low!r} [{unit}]; got {out!r}")
-    return out
+def _where(path: str, schema: Mapping) -> str:
+    if not path:
+        return "a controller spec"
+    return f"{path}, {schema['title']}" if "title" in schema else path
 
 
-def check_integer(value: object, name: str, low: int, high: int) -> int:
-    """An integer in ``low..high``.
-
-    Parameters
-    ----------
-    value : object
-        The value read.
-    name : str
-        The field's path, for the message.
-    low, high : int
-        The range (inclusive).
-
-    Returns
-    -------
-    int
-
-    Raises
-    ------
-    SpecTypeError
-        If ``value`` is not an integer (booleans included).
-    SpecError
-        If it is out of range.
-    """
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise SpecTypeError(name, f"must be an integer {low}..{high}; got {show(value)}")
-    if not low <= int(value) <= high:
-        raise SpecError(name, f"must be an integer {low}..{high}; got {_number_text(value)}")
-    return int(value)
-
-
-def check_string(value: object, name: str, nonempty: bool = False) -> str:
-    """A string.
-
-    Parameters
-    ----------
-    value : object
-        The value read.
-    name : str
-        The field's path, for the message.
-    nonempty : bool
-        Refuse an empty or blank string.
-
-    Returns
-    -------
-    str
-
-    Raises
-    ------
-    SpecTypeError
-        If ``value`` is not a string.
-    SpecError
-        If ``nonempty`` and it is blank.
-    """
-    if not isinstance(value, str):
-        raise SpecTypeError(name, f"must be a string; got {show(value)}")
-    if nonempty and not value.strip():
-        raise SpecError(name, "must be a non-empty string; got ''")
-    return value
+def _field_error(error: Any) -> FieldError:
+    """A jsonschema error as the spec error that names its field, value and what is allowed."""
+    path, kind, value, schema = _path(error.path), error.validator, error.instance, error.schema
+    field = next((p for p in reversed(error.path) if isinstance(p, str)), "")
+    if kind == "type":
+        if _is_real(value) and not _is_number(None, value):  # nan or inf
+            return SpecError(path, f"must be finite; got {value!r}")
+        return SpecTypeError(path, f"must be {_noun(schema)}; got {show(value)}")
+    if kind == "additionalProperties":
+        known = list(schema["properties"])
+        key = str(next(k for k in value if k not in known))
+        return SpecError(join_path(path, key), f"unknown field{_hint(key, known)}; allowed in "
+                                               f"{_where(path, schema)}: {', '.join(known)}")
+    if kind == "required":
+        key = next(k for k in error.validator_value if k not in value)
+        field = schema["properties"].get(key, {})
+        kinds = (f"; one of {', '.join(map(repr, field['enum']))}" if "enum" in field else
+                 f"; {key!r} is {show(field['const'])}" if "const" in field else "")
+        return SpecError(join_path(path, key), f"missing (required in {_where(path, schema)}: "
+                                               f"{', '.join(error.validator_value)}{kinds})")
+    if kind in ("minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum"):
+        reason = f"must be {_range(schema, field)}"
+    elif kind == "const":
+        reason = f"must be {show(error.validator_value)}{_why(schema)}"
+    elif kind == "enum":
+        reason = f"must be one of {', '.join(map(repr, error.validator_value))}"
+    elif kind == "not" and "const" in error.validator_value:
+        reason = f"must not be {show(error.validator_value['const'])}{_why(error.validator_value)}"
+    elif kind == "not" and isinstance(value, Mapping):  # a rule on the object's fields
+        return SpecError(path, f"{error.validator_value['description']}; got fields "
+                               f"{', '.join(map(str, value))}")
+    elif kind == "maxItems":
+        return SpecError(path, f"holds {len(value)} items; at most {error.validator_value} "
+                               f"{schema.get('title', 'items')} are allowed")
+    elif kind == "minItems":
+        n = error.validator_value
+        reason = f"must hold at least {n} {schema.get('title', 'items')}" if n > 1 else \
+            "must not be empty"
+    elif kind == "pattern":
+        reason = f"must be {schema.get('title', f'a string matching {error.validator_value!r}')}"
+    else:  # a keyword the schema does not use today: jsonschema's own words
+        return SpecError(path, error.message)
+    shown = _number(value, schema) if isinstance(value, numbers.Number) else show(value)
+    return SpecError(path, f"{reason}; got {shown}")
 
 
-def check_list(value: object, name: str, what: str, max_items: int | None = None) -> Sequence:
-    """A list (any sequence but a string), of at most ``max_items`` items.
-
-    Parameters
-    ----------
-    value : object
-        The value read.
-    name : str
-        The field's path, for the message.
-    what : str
-        What its items are, for the message.
-    max_items : int, optional
-        The most items allowed (checked before any item is read).
-
-    Returns
-    -------
-    Sequence
-
-    Raises
-    ------
-    SpecTypeError
-        If ``value`` is not a sequence, or is a string.
-    SpecError
-        If it holds more than ``max_items`` items.
-    """
-    if isinstance(value, str | bytes) or not isinstance(value, Sequence):
-        raise SpecTypeError(name, f"must be a list of {what}; got {show(value)}")
-    if max_items is not None and len(value) > max_items:
-        raise SpecError(name, f"holds {len(value)} items; at most {max_items} {what} are "
-                              f"allowed (no hand-made controller has more)")
-    return value
-
-
-def check_vector(value: object, name: str, size: int | None = None,
-                 limit: float = MAX_NUMBER, max_items: int = MAX_ORDER
-                 ) -> tuple[float, ...]:
-    """A list of finite numbers, of ``size`` items if given.
-
-    Parameters
-    ----------
-    value : object
-        The value read.
-    name : str
-        The field's path, for the message.
-    size : int, optional
-        The length it must have.
-    limit : float
-        The largest magnitude of an item.
-    max_items : int
-        The most items allowed.
-
-    Returns
-    -------
-    tuple of float
-
-    Raises
-    ------
-    SpecTypeError, SpecError
-        As :func:`check_number` for an item; SpecError for another length or more than
-        ``max_items`` items.
-    """
-    items = check_list(value, name, "numbers", max(max_items, size or 0))
-    out = tuple(check_number(v, f"{name}[{i}]", limit) for i, v in enumerate(items))
-    if size is not None and len(out) != size:
-        raise SpecError(name, f"must hold {size} numbers (one per state of A_R); got {len(out)}")
-    return out
-
-
-def check_matrix(value: object, name: str, size: int | None = None
-                 ) -> tuple[tuple[float, ...], ...]:
-    """A square matrix of finite numbers (a list of rows), ``size x size`` if given.
-
-    Parameters
-    ----------
-    value : object
-        The value read.
-    name : str
-        The field's path, for the message.
-    size : int, optional
-        The order it must have.
-
-    Returns
-    -------
-    tuple of tuple of float
-
-    Raises
-    ------
-    SpecTypeError, SpecError
-        As :func:`check_vector` for a row; SpecError if it is not square, of another order,
-        or of more than :data:`MAX_ORDER` rows.
-    """
-    rows = tuple(check_vector(r, f"{name}[{i}]") for i, r in enumerate(
-        check_list(value, name, "rows (lists of numbers)", MAX_ORDER)))
-    n = len(rows) if size is None else size
-    if n == 0 or len(rows) != n or any(len(r) != n for r in rows):
-        shape = f"rows of lengths {[len(r) for r in rows]}"
-        want = "square, n x n with n >= 1" if size is None else f"{n} x {n} to match A_R"
-        raise SpecError(name, f"must be {want}; got {shape}")
-    return rows
-
-
+# -- blocks built in Python -------------------------------------------------------------------
 def check_instance(value: object, name: str, kinds: tuple, allow_none: bool) -> Any:
     """An object of one of ``kinds`` (or None where allowed), for a block built in Python.
 
@@ -552,7 +544,7 @@ def set_fields(obj: object, **values: object) -> None:
 
 
 def plain(value: object) -> object:
-    """Dataclass values as JSON data: tuples as lists, blocks as their objects.
+    """Dataclass values as JSON data: tuples and lists as lists, blocks as their objects.
 
     Parameters
     ----------
@@ -564,11 +556,8 @@ def plain(value: object) -> object:
     object
         Lists, dicts and scalars.
     """
-    if isinstance(value, tuple):
+    if isinstance(value, tuple | list):
         return [plain(v) for v in value]
     if hasattr(value, "to_dict"):
         return value.to_dict()
     return value
-
-
-SpecTypeError.__module__ = "resetlab.paper.spec"

@@ -3,8 +3,9 @@
 A controller for the paper's dual loop (Fig. 2: an inner damping loop ``C_d``, a
 tracking controller ``C_t`` with a reset element ``R`` and a shaping filter
 ``C_s`` in its trigger path) is written as a JSON object; :func:`load_spec`
-reads and checks it, field by field, into a :class:`ControllerSpec` (a tree of
-frozen dataclasses), and :meth:`ControllerSpec.loop` builds the
+reads it, checks it against the format's JSON Schema and then the relations between its
+fields, into a :class:`ControllerSpec` (a tree of frozen dataclasses, each block checked
+the same way when it is built in Python), and :meth:`ControllerSpec.loop` builds the
 :class:`~resetlab.loop.DualLoop` around the calibrated stage (or any plant).
 The paper's seven cases are shipped as such files
 (``resetlab/paper/data/specs/case1.json`` .. ``case7.json``, read with
@@ -22,6 +23,16 @@ plants), and a wrapper would only repeat ``loop``'s parameters.
 
 Schema ``resetlab.controller/1``
 --------------------------------
+The format is stated by its JSON Schema (draft 2020-12), shipped with the package as
+``resetlab/paper/data/schema/controller.schema.json`` (``$id``
+``urn:resetlab:schema:resetlab.controller/1``; any JSON Schema tool validates a file with
+it): every field's type, range, whether it is required, and its meaning and unit. The
+loader validates with it (jsonschema, :mod:`resetlab.paper._spec_fields`); what a schema
+cannot state is checked after it: a field above another (``f_f_hz > f_l_hz``,
+``f_H_hz > f_L_hz``), a reachable phase lead, a proper and (as a shaping filter) stable
+``tf`` block, a reset element's shapes, and no key twice in one object. The tables below
+say the same in the paper's terms.
+
 Values are in the paper's units with the unit in the name (``_hz``: Hz,
 ``_deg``: degrees; no suffix: dimensionless), except inside the matrices and
 coefficients of ``element`` and ``tf`` blocks, which are SI with angular
@@ -74,7 +85,8 @@ each notch ``N_j`` of Eq. (15); the paper's Table V has two.
 (``f_l_hz``, ``f_f_hz``, ``gamma``; as Table II, :meth:`resetlab.CgLp.from_corners`)
 or *by phase lead* (``phase_lead_deg``, ``f_c_hz``, ``f_l_hz``, ``gamma``; the
 ``omega_f`` of that lead is solved by :func:`resetlab.design_cglp`, for the CgLp
-alone: without the shaping filter, as the paper designs Table II).
+alone: without the shaping filter, as the paper designs Table II); by phase lead when
+``phase_lead_deg`` or ``f_c_hz`` is given, never both ways.
 
 =========================  =========  =====  ==================================================
 ``type``                   string            ``"cglp"``
@@ -111,7 +123,8 @@ its rational fit (:func:`resetlab.lti.shaping_filter`).
 ``f_H_hz``                 number     Hz     > ``f_L_hz``, the upper bound ``w_H/(2 pi)``
 ``lambda``                 number     1      finite, the fractional exponent of ``C_L``
 ``Q``                      number     1      > 0, the notches' quality factor
-``fit_order``              integer           1..8, order of the fit of ``C_L`` (the paper: 2)
+``fit_order``              integer           1..8, order of the fit of ``C_L`` (the paper: 2);
+                                             2.0 is 2, as JSON Schema reads it
 =========================  =========  =====  ==================================================
 
 **tf** blocks (``damping``, ``shaping``, ``reset.linear_part``),
@@ -120,17 +133,19 @@ powers of ``s`` [s in rad/s], finite, ``den`` non-empty with a non-zero leading
 coefficient, proper (``deg num <= deg den``); a shaping ``tf`` must be stable.
 
 **Bounds.** Numbers are refused beyond bounds no physical controller reaches (each
-message names the field, the value and the bound; the reasons are in
-:mod:`resetlab.paper._spec_fields`): a frequency ``_hz`` in ``[1e-6, 1e9]`` Hz, a
-quality factor (``q_num``, ``q_den``, ``Q``) in ``[1e-6, 1e6]``, a ``tf`` coefficient
-at most ``1e100`` in magnitude, ``lambda`` at most 8, every other number (gains,
+message names the field, the value and the bound; the reasons are the descriptions of
+the schema's kinds of value, ``$defs/frequency_hz`` and the others): a frequency ``_hz``
+in ``[1e-6, 1e9]`` Hz, a quality factor (``q_num``, ``q_den``, ``Q``) in ``[1e-6, 1e6]``,
+a ``tf`` coefficient at most ``1e100`` in magnitude, ``lambda`` at most 8, a reset factor
+``A_rho[i][i]`` at most 1, every other number (gains,
 ``D_R``, the entries of ``A_R``, ``B_R``, ``C_R``) at most ``1e15``; a block holds at
 most 32 notches, reset-element states or polynomial degree. A file is read up to
 1 MiB, as UTF-8 (a byte-order mark dropped), its lists and objects nested at most 64
 levels.
 
 Errors name the field by its path (``tracking.notches[1].q_num``), its value
-and what is allowed, and start with the file they come from:
+and what is allowed, and start with the file they come from; of several, the one
+highest in the file (an unknown field before a missing one) is raised:
 :class:`SpecError` (a ``ValueError``: missing, unknown or out-of-range fields,
 an unknown schema version, an unreachable phase lead) or
 :class:`SpecTypeError` (a ``TypeError``: a value of the wrong JSON type). A
@@ -153,11 +168,10 @@ True
 
 from __future__ import annotations
 
-import difflib
 import json
 import numbers
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from pathlib import Path
@@ -173,27 +187,16 @@ from ..lti import evaluate, lowpass, notch, nrc, nrc_gain, pi_controller, shapin
 from ..reset import ResetElement
 from ..units import deg_to_rad, hz_to_rad, rad_to_deg
 from ._spec_fields import (
-    MAX_COEFFICIENT,
-    MAX_LAMBDA,
-    MAX_ORDER,
-    QUALITY,
     FieldError,
     SpecError,
     SpecTypeError,
     at_field,
-    check_above,
     check_instance,
-    check_integer,
-    check_list,
-    check_matrix,
-    check_number,
-    check_positive,
-    check_string,
-    check_vector,
     join_path,
     plain,
     set_fields,
     show,
+    validate,
 )
 from .stage import load_stage
 
@@ -231,12 +234,48 @@ _NUMERICAL_ERRORS = (np.linalg.LinAlgError, OverflowError, ZeroDivisionError,
                      FloatingPointError, RuntimeWarning)
 
 
+def _normal(value: object) -> object:
+    """A checked field's value as the block keeps it: numbers as floats, lists as tuples."""
+    if isinstance(value, list | tuple):
+        return tuple(_normal(v) for v in value)
+    if isinstance(value, numbers.Real) and not isinstance(value, bool):
+        return float(value)
+    return value
+
+
+def _above(value: float, name: str, low: float, low_name: str) -> None:
+    """Refuse a frequency [Hz] not above another field's (the schema cannot compare fields)."""
+    if value <= low:
+        raise SpecError(name, f"must be > {low_name} = {low!r} [Hz]; got {value!r}")
+
+
 class _Block:
-    """What every block has: its JSON ``type``, its fields (JSON key, attribute) and ``to_dict``."""
+    """What every block has: its JSON ``type``, its fields (JSON key, attribute), its
+    definition in the schema, the checks made on construction and ``to_dict``.
+
+    A block checks itself (:meth:`__post_init__`), so that one built in Python is checked
+    as one read from a file: the blocks it holds are of the right classes, its JSON object
+    is valid against its ``$defs`` entry of the schema (``_DEF``), and then
+    :meth:`_check` makes the checks the schema cannot (relations between fields).
+    """
 
     _TYPE: str | None = None
     _FIELDS: tuple[tuple[str, str], ...] = ()
-    _OPTIONAL: tuple[str, ...] = ()
+    _DEF = ""
+    _INTEGERS: tuple[str, ...] = ()
+    #: attribute -> (classes, None allowed) of the blocks it holds
+    _BLOCKS: dict[str, tuple[tuple[type, ...], bool]] = {}
+
+    def __post_init__(self) -> None:
+        for attr, (kinds, allow_none) in self._BLOCKS.items():
+            check_instance(getattr(self, attr), attr, kinds, allow_none)
+        validate(self.to_dict(), self._DEF, deep=False)
+        set_fields(self, **{attr: int(v) if attr in self._INTEGERS else _normal(v)
+                            for attr, v in ((a, getattr(self, a)) for _, a in self._FIELDS)})
+        self._check()
+
+    def _check(self) -> None:
+        """The checks beside the schema (relations between fields); none by default."""
 
     def to_dict(self) -> dict:
         """The block as JSON data (what :func:`save_spec` writes).
@@ -280,12 +319,8 @@ class NrcDamping(_Block):
 
     gamma: float
     f_a_hz: float
-    _TYPE = "nrc"
+    _TYPE = _DEF = "nrc"
     _FIELDS = (("gamma", "gamma"), ("f_a_hz", "f_a_hz"))
-
-    def __post_init__(self) -> None:
-        set_fields(self, gamma=check_positive(self.gamma, "gamma", "-"),
-                   f_a_hz=check_positive(self.f_a_hz, "f_a_hz", "Hz"))
 
     def build(self, plant: object) -> ct.TransferFunction:
         """The NRC for ``plant`` (its gain from the plant's DC gain).
@@ -342,22 +377,15 @@ class TfBlock(_Block):
 
     num: tuple[float, ...]
     den: tuple[float, ...]
-    _TYPE = "tf"
+    _TYPE = _DEF = "tf"
     _FIELDS = (("num", "num"), ("den", "den"))
 
-    def __post_init__(self) -> None:
-        num, den = (check_vector(v, key, limit=MAX_COEFFICIENT, max_items=MAX_ORDER + 1)
-                    for v, key in ((self.num, "num"), (self.den, "den")))
-        if not num:
-            raise SpecError("num", "must hold at least one coefficient; got []")
-        if not den or den[0] == 0:
-            raise SpecError("den", f"must start with a non-zero (leading) coefficient; "
-                                   f"got {list(den)!r}")
+    def _check(self) -> None:
+        num, den = self.num, self.den
         degree = len(num) - 1 - next((i for i, v in enumerate(num) if v != 0), len(num) - 1)
         if degree > len(den) - 1:
             raise SpecError("num", f"has degree {degree} above den's {len(den) - 1}: the "
                                    f"block must be proper (deg num <= deg den)")
-        set_fields(self, num=num, den=den)
 
     def build(self) -> ct.TransferFunction:
         """The transfer function.
@@ -405,11 +433,7 @@ class NotchBlock(_Block):
     q_num: float
     q_den: float
     _FIELDS = (("f_hz", "f_hz"), ("q_num", "q_num"), ("q_den", "q_den"))
-
-    def __post_init__(self) -> None:
-        set_fields(self, f_hz=check_positive(self.f_hz, "f_hz", "Hz"),
-                   q_num=check_positive(self.q_num, "q_num", "-", QUALITY),
-                   q_den=check_positive(self.q_den, "q_den", "-", QUALITY))
+    _DEF = "notch"
 
     def build(self) -> ct.TransferFunction:
         """The notch filter (:func:`resetlab.lti.notch`).
@@ -459,17 +483,13 @@ class TrackingBlock(_Block):
     f_lpf_hz: float
     _FIELDS = (("k_p", "k_p"), ("f_i_hz", "f_i_hz"), ("notches", "notches"),
                ("f_lpf_hz", "f_lpf_hz"))
+    _DEF = "tracking"
 
     def __post_init__(self) -> None:
-        k_p = check_number(self.k_p, "k_p")
-        if k_p == 0:
-            raise SpecError("k_p", "must be non-zero; got 0.0")
-        f_i = check_positive(self.f_i_hz, "f_i_hz", "Hz")
-        notches = tuple(check_instance(n, f"notches[{i}]", (NotchBlock,), False)
-                        for i, n in enumerate(check_list(self.notches, "notches", "notches",
-                                                         MAX_ORDER)))
-        set_fields(self, k_p=k_p, f_i_hz=f_i, notches=notches,
-                   f_lpf_hz=check_positive(self.f_lpf_hz, "f_lpf_hz", "Hz"))
+        if isinstance(self.notches, list | tuple):  # else the schema names the type
+            for i, n in enumerate(self.notches):
+                check_instance(n, f"notches[{i}]", (NotchBlock,), False)
+        super().__post_init__()
 
     def build(self) -> ct.TransferFunction:
         """``C_t(s)``.
@@ -518,14 +538,6 @@ class TrackingBlock(_Block):
         return replace(self, notches=tuple(notches))
 
 
-def _cglp_gamma(value: object) -> float:
-    g = check_number(value, "gamma")
-    if not -1.0 < g <= 1.0:
-        raise SpecError("gamma", f"must be in (-1, 1] for a CgLp (|gamma| <= 1; -1 has no CgLp: "
-                                 f"omega_r = 0 there, Eq. 21); got {g!r}")
-    return g
-
-
 @dataclass(frozen=True)
 class CgLpCorners(_Block):
     """Reset block ``{"type": "cglp"}`` by corners, as Table II: ``f_l_hz < f_f_hz`` and ``gamma``.
@@ -555,13 +567,11 @@ class CgLpCorners(_Block):
     f_l_hz: float
     f_f_hz: float
     gamma: float
-    _TYPE = "cglp"
+    _TYPE, _DEF = "cglp", "cglp_corners"
     _FIELDS = (("f_l_hz", "f_l_hz"), ("f_f_hz", "f_f_hz"), ("gamma", "gamma"))
 
-    def __post_init__(self) -> None:
-        f_l = check_positive(self.f_l_hz, "f_l_hz", "Hz")
-        set_fields(self, f_l_hz=f_l, f_f_hz=check_above(self.f_f_hz, "f_f_hz", f_l, "f_l_hz", "Hz"),
-                   gamma=_cglp_gamma(self.gamma))
+    def _check(self) -> None:
+        _above(self.f_f_hz, "f_f_hz", self.f_l_hz, "f_l_hz")
 
     def build(self) -> CgLp:
         """The CgLp (:meth:`resetlab.CgLp.from_corners`).
@@ -631,16 +641,11 @@ class CgLpPhaseLead(_Block):
     f_c_hz: float
     f_l_hz: float
     gamma: float
-    _TYPE = "cglp"
+    _TYPE, _DEF = "cglp", "cglp_phase_lead"
     _FIELDS = (("phase_lead_deg", "phase_lead_deg"), ("f_c_hz", "f_c_hz"),
                ("f_l_hz", "f_l_hz"), ("gamma", "gamma"))
 
-    def __post_init__(self) -> None:
-        set_fields(self,
-                   phase_lead_deg=check_positive(self.phase_lead_deg, "phase_lead_deg", "deg"),
-                   f_c_hz=check_positive(self.f_c_hz, "f_c_hz", "Hz"),
-                   f_l_hz=check_positive(self.f_l_hz, "f_l_hz", "Hz"),
-                   gamma=_cglp_gamma(self.gamma))
+    def _check(self) -> None:
         try:
             _reset_of(self)
         except ValueError:
@@ -705,27 +710,26 @@ class ResetMatrices(_Block):
     D_R: float
     A_rho: tuple[tuple[float, ...], ...]
     linear_part: TfBlock | None = None
-    _TYPE = "element"
+    _TYPE = _DEF = "element"
     _FIELDS = (("A_R", "A_R"), ("B_R", "B_R"), ("C_R", "C_R"), ("D_R", "D_R"),
                ("A_rho", "A_rho"), ("linear_part", "linear_part"))
-    _OPTIONAL = ("linear_part",)
+    _BLOCKS = {"linear_part": ((TfBlock,), True)}
 
-    def __post_init__(self) -> None:
-        a = check_matrix(self.A_R, "A_R")
-        n = len(a)
-        rho = check_matrix(self.A_rho, "A_rho", n)
-        for i in range(n):
-            for j in range(n):
-                if i != j and rho[i][j] != 0:
-                    raise SpecError(f"A_rho[{i}][{j}]", f"must be 0 (A_rho is diagonal, diag("
-                                                        f"gamma_1..gamma_n)); got {rho[i][j]!r}")
-            if abs(rho[i][i]) > 1:
-                raise SpecError(f"A_rho[{i}][{i}]", f"must satisfy |gamma| <= 1; "
-                                                    f"got {rho[i][i]!r}")
-        set_fields(self, A_R=a, B_R=check_vector(self.B_R, "B_R", n),
-                   C_R=check_vector(self.C_R, "C_R", n), D_R=check_number(self.D_R, "D_R"),
-                   A_rho=rho,
-                   linear_part=check_instance(self.linear_part, "linear_part", (TfBlock,), True))
+    def _check(self) -> None:
+        n = len(self.A_R)
+        for name, rows in (("A_R", self.A_R), ("A_rho", self.A_rho)):
+            if len(rows) != n or any(len(r) != n for r in rows):
+                want = "square, n x n" if name == "A_R" else f"{n} x {n} to match A_R"
+                raise SpecError(name, f"must be {want}; got rows of lengths "
+                                      f"{[len(r) for r in rows]}")
+        for name in ("B_R", "C_R"):
+            if len(getattr(self, name)) != n:
+                raise SpecError(name, f"must hold {n} numbers (one per state of A_R); "
+                                      f"got {len(getattr(self, name))}")
+        for i, j in ((i, j) for i in range(n) for j in range(n) if i != j):
+            if self.A_rho[i][j] != 0:
+                raise SpecError(f"A_rho[{i}][{j}]", f"must be 0 (A_rho is diagonal, diag("
+                                                    f"gamma_1..gamma_n)); got {self.A_rho[i][j]!r}")
 
     def build(self) -> ResetElement:
         """The reset element.
@@ -773,16 +777,13 @@ class PaperShaping(_Block):
     lam: float
     Q: float
     fit_order: int
-    _TYPE = "paper"
+    _TYPE, _DEF = "paper", "paper_shaping"
     _FIELDS = (("f_L_hz", "f_L_hz"), ("f_H_hz", "f_H_hz"), ("lambda", "lam"), ("Q", "Q"),
                ("fit_order", "fit_order"))
+    _INTEGERS = ("fit_order",)
 
-    def __post_init__(self) -> None:
-        f_l = check_positive(self.f_L_hz, "f_L_hz", "Hz")
-        set_fields(self, f_L_hz=f_l, f_H_hz=check_above(self.f_H_hz, "f_H_hz", f_l, "f_L_hz", "Hz"),
-                   lam=check_number(self.lam, "lambda", MAX_LAMBDA),
-                   Q=check_positive(self.Q, "Q", "-", QUALITY),
-                   fit_order=check_integer(self.fit_order, "fit_order", 1, 8))
+    def _check(self) -> None:
+        _above(self.f_H_hz, "f_H_hz", self.f_L_hz, "f_L_hz")
 
     def build(self, reset_bl: ct.LTI) -> ct.TransferFunction:
         """The shaping filter for the base-linear reset element ``reset_bl``.
@@ -870,19 +871,16 @@ class ControllerSpec(_Block):
     source: str = field(default="", compare=False)
     _FIELDS = (("name", "name"), ("description", "description"), ("damping", "damping"),
                ("tracking", "tracking"), ("reset", "reset"), ("shaping", "shaping"))
-    _OPTIONAL = ("description",)
+    _BLOCKS = {"damping": ((NrcDamping, TfBlock), True), "tracking": ((TrackingBlock,), False),
+               "reset": ((CgLpCorners, CgLpPhaseLead, ResetMatrices), True),
+               "shaping": ((PaperShaping, TfBlock), True)}
 
     def __post_init__(self) -> None:
-        check_string(self.name, "name", nonempty=True)
-        check_string(self.description, "description")
-        check_string(self.source, "source")
-        check_instance(self.damping, "damping", (NrcDamping, TfBlock), True)
-        check_instance(self.tracking, "tracking", (TrackingBlock,), False)
-        check_instance(self.reset, "reset", (CgLpCorners, CgLpPhaseLead, ResetMatrices), True)
-        check_instance(self.shaping, "shaping", (PaperShaping, TfBlock), True)
-        if self.shaping is not None and self.reset is None:
-            raise SpecError("shaping", "needs a reset element (reset is null): a shaping filter "
-                                       "shapes the reset trigger; use null for a linear loop")
+        if not isinstance(self.source, str):  # not a field of the file
+            raise SpecTypeError("source", f"must be a string; got {show(self.source)}")
+        super().__post_init__()
+
+    def _check(self) -> None:
         if isinstance(self.shaping, TfBlock):
             p = self.shaping.poles()
             if p.size and np.max(p.real) >= 0:
@@ -1008,154 +1006,46 @@ class ControllerSpec(_Block):
 
 
 # -- reading and writing ----------------------------------------------------------------------
-_UNIT_SUFFIXES = ("_rad_per_s", "_rad_s", "_rads", "_rad", "_khz", "_hz", "_deg", "_db", "_s")
-_STEM_ALIASES = {"phi_l": "phase_lead", "phi": "phase_lead", "lam": "lambda"}
-_UNIT_NOTE = {"_hz": "frequencies are given in Hz, the unit in the name",
-              "_deg": "angles are given in degrees, the unit in the name"}
+#: The block classes of a field, by its JSON ``type`` (a CgLp by phase lead: below).
+_KINDS = {"damping": {"nrc": NrcDamping, "tf": TfBlock},
+          "reset": {"cglp": CgLpCorners, "element": ResetMatrices},
+          "shaping": {"paper": PaperShaping, "tf": TfBlock}, "linear_part": {"tf": TfBlock}}
 
 
-def _stem(key: str) -> str:
-    """A field name without its unit suffix, lower case, ``omega_``/``w_`` read as ``f_``."""
-    s = key.lower()
-    for suffix in _UNIT_SUFFIXES:
-        if s.endswith(suffix) and len(s) > len(suffix):
-            s = s[: -len(suffix)]
-            break
-    for prefix in ("omega_", "w_"):
-        if s.startswith(prefix):
-            s = "f_" + s[len(prefix):]
-    return _STEM_ALIASES.get(s, s)
-
-
-def _hint(key: str, allowed: Sequence[str]) -> str:
-    for name in allowed:
-        if _stem(name) == _stem(key):
-            note = next((n for sfx, n in _UNIT_NOTE.items() if name.endswith(sfx)), "")
-            return f" (did you mean {name!r}?{' ' + note if note else ''})"
-    close = difflib.get_close_matches(key, list(allowed), n=1, cutoff=0.6)
-    return f" (did you mean {close[0]!r}?)" if close else ""
-
-
-def _object(data: object, path: str, required: Sequence[str], optional: Sequence[str] = ()
-            ) -> Mapping:
-    """``data`` as an object with exactly the ``required`` fields and some ``optional`` ones."""
-    if not isinstance(data, Mapping):
-        raise SpecTypeError(path, f"must be an object {{...}}; got {show(data)}")
-    allowed = (*required, *optional)
-    where = path or "a controller spec"
-    for key in data:
-        if key not in allowed:
-            key = str(key)
-            raise SpecError(join_path(path, key), f"unknown field{_hint(key, allowed)}; allowed in "
-                                              f"{where}: {', '.join(allowed)}")
-    for key in required:
-        if key not in data:
-            raise SpecError(join_path(path, key), f"missing (required in {where}: "
-                                              f"{', '.join(required)})")
-    return data
-
-
-def _kind(data: object, path: str, kinds: Sequence[str]) -> str:
-    if not isinstance(data, Mapping):
-        raise SpecTypeError(path, f"must be an object {{\"type\": ...}} or null; "
-                                  f"got {show(data)}")
-    if "type" not in data:
-        raise SpecError(join_path(path, "type"), f"missing (one of {', '.join(map(repr, kinds))})")
-    kind = data["type"]
-    allowed = ", ".join(map(repr, kinds))
-    if not isinstance(kind, str):
-        raise SpecTypeError(join_path(path, "type"), f"must be a string, one of {allowed}; "
-                                                 f"got {show(kind)}")
-    if kind not in kinds:
-        raise SpecError(join_path(path, "type"), f"must be one of {allowed}; got {kind!r}")
-    return kind
-
-
-def _parse(cls: type, data: object, path: str, **nested) -> _Block:
-    """A block of class ``cls`` from its JSON object at ``path``; ``nested`` parse sub-blocks."""
-    keys = [k for k, _ in cls._FIELDS]
-    required = [k for k in keys if k not in cls._OPTIONAL]
-    head = [] if cls._TYPE is None else ["type"]
-    data = _object(data, path, (*head, *required), cls._OPTIONAL)
+def _block(cls: type, data: Mapping, path: str) -> _Block:
+    """A block of class ``cls`` from its JSON object at ``path``, valid against the schema."""
     kwargs = {}
     for key, attr in cls._FIELDS:
         if key in data:
-            value = data[key]
-            kwargs[attr] = nested[key](value, join_path(path, key)) if key in nested else value
+            kwargs[attr] = _value(key, data[key], join_path(path, key))
     with at_field(path):
         return cls(**kwargs)
 
 
-def _tf_or_null(data: object, path: str) -> TfBlock | None:
-    if data is None:
-        return None
-    _kind(data, path, ("tf",))
-    return _parse(TfBlock, data, path)
-
-
-def _notches(data: object, path: str) -> tuple[NotchBlock, ...]:
-    items = check_list(data, path, 'notch objects {"f_hz", "q_num", "q_den"}', MAX_ORDER)
-    return tuple(_parse(NotchBlock, n, f"{path}[{i}]") for i, n in enumerate(items))
-
-
-def _damping(data: object, path: str) -> NrcDamping | TfBlock | None:
-    if data is None:
-        return None
-    kind = _kind(data, path, ("nrc", "tf"))
-    return _parse({"nrc": NrcDamping, "tf": TfBlock}[kind], data, path)
-
-
-_CORNERS = [k for k, _ in CgLpCorners._FIELDS]
-_LEAD = [k for k, _ in CgLpPhaseLead._FIELDS]
-
-
-def _reset(data: object, path: str):
-    if data is None:
-        return None
-    kind = _kind(data, path, ("cglp", "element"))
-    if kind == "element":
-        return _parse(ResetMatrices, data, path, linear_part=_tf_or_null)
-    stems = {_stem(str(k)) for k in data if k != "type"}
-    lead, corners = bool(stems & {"phase_lead", "f_c"}), "f_f" in stems
-    if lead == corners:
-        got = ", ".join(str(k) for k in data if k != "type") or "none"
-        by_c, by_l = ", ".join(_CORNERS), ", ".join(_LEAD)
-        reason = (f"a cglp is given by corners ({by_c}) or by phase lead ({by_l}), not both"
-                  if lead else f"a cglp needs f_f_hz (by corners: {by_c}) or phase_lead_deg "
-                               f"and f_c_hz (by phase lead: {by_l})")
-        raise SpecError(path, f"{reason}; got fields {got}")
-    return _parse(CgLpPhaseLead if lead else CgLpCorners, data, path)
-
-
-def _shaping(data: object, path: str) -> PaperShaping | TfBlock | None:
-    if data is None:
-        return None
-    kind = _kind(data, path, ("paper", "tf"))
-    return _parse({"paper": PaperShaping, "tf": TfBlock}[kind], data, path)
-
-
-def _tracking(data: object, path: str) -> TrackingBlock:
-    return _parse(TrackingBlock, data, path, notches=_notches)
+def _value(key: str, value: object, path: str) -> object:
+    """A field's value: its blocks built, any other value as it is."""
+    if key == "notches":
+        return tuple(_block(NotchBlock, n, f"{path}[{i}]") for i, n in enumerate(value))
+    if key == "tracking":
+        return _block(TrackingBlock, value, path)
+    if key not in _KINDS or value is None:
+        return value
+    cls = _KINDS[key][value["type"]]
+    if cls is CgLpCorners and "phase_lead_deg" in value:  # the schema's other form of a CgLp
+        cls = CgLpPhaseLead
+    return _block(cls, value, path)
 
 
 def _spec_from_data(data: object, source: str) -> ControllerSpec:
     if not isinstance(data, Mapping):
         raise SpecTypeError("", f"a controller spec must be a JSON object {{...}}; "
                                 f"got {show(data)}")
-    if "schema" not in data:
-        raise SpecError("schema", f"missing: a controller spec starts with "
-                                  f"\"schema\": \"{SCHEMA}\"")
-    if data["schema"] != SCHEMA:
+    if data.get("schema", SCHEMA) != SCHEMA:  # before the schema: it is this version's
         raise SpecError("schema", f"unknown schema version {show(data['schema'])}; this "
                                   f"resetlab reads {SCHEMA!r}")
-    keys = [k for k, _ in ControllerSpec._FIELDS]
-    _object(data, "", ["schema", *(k for k in keys if k != "description")], ["description"])
-    return ControllerSpec(
-        name=data["name"], description=data.get("description", ""),
-        damping=_damping(data["damping"], "damping"),
-        tracking=_tracking(data["tracking"], "tracking"),
-        reset=_reset(data["reset"], "reset"), shaping=_shaping(data["shaping"], "shaping"),
-        source=source)
+    validate(data)
+    return ControllerSpec(**{attr: _value(key, data.get(key, ""), key)
+                             for key, attr in ControllerSpec._FIELDS}, source=source)
 
 
 def _no_duplicates(pairs: list) -> dict:
@@ -1261,7 +1151,7 @@ def load_spec(source: str | os.PathLike | Mapping) -> ControllerSpec:
     ...                                        "f_f_hz": 800.0, "gamma": 1.5}})
     Traceback (most recent call last):
     ...
-    resetlab.paper.spec.SpecError: reset.gamma: must be in (-1, 1] for a CgLp ...
+    resetlab.paper.spec.SpecError: reset.gamma: must be in (-1, 1] (|gamma| <= 1; ...; got 1.5
     """
     if isinstance(source, Mapping):
         try:
