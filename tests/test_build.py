@@ -129,8 +129,11 @@ def test_ctrl_c_leaves_no_stamp_and_the_next_run_completes(tmp_path, probe, clea
 @pytest.mark.notebook
 def test_two_runs_give_byte_identical_results_and_figures(tmp_path, probe, clean):
     """Results (CSV) and figures (PNG and PDF, no timestamps) are byte-identical run to run."""
-    proc = _run(tmp_path / "b", probe)
+    proc = _run(tmp_path / "b", probe, "-p", "hold_s", "0.0")
     assert proc.returncode == 0, proc.stderr
+    # papermill's own reading of the parameters cell (a second "=" in an allowed(...) comment)
+    # is silenced: the runner checked the values against the cell
+    assert "Unable to parse" not in proc.stderr and "unknown parameter" not in proc.stderr
     fa, fb = clean, _files(tmp_path / "b")
     assert any(k.endswith(".png") for k in fa) and any(k.endswith(".pdf") for k in fa)
     assert any(k.endswith(".csv") for k in fa)
@@ -178,6 +181,7 @@ def test_the_path_check_sees_paths_and_leaves_prose():
     assert _paths_into_expected('text = "known deviations of `expected/`"') == []
 
 
+@pytest.mark.slow
 def test_each_notebook_reads_only_its_declared_inputs():
     """The Makefile's stamp rule lists notebooks/<stem>.ipynb, expected/<stem>.csv and the
     library: a notebook may read no other file of expected/ (the transcribed tables it needs

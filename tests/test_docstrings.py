@@ -33,6 +33,7 @@ CORE_MODULES = (
     "resetlab._lazy",
     "resetlab._fingerprint",
     "resetlab._crossings",
+    "resetlab._extras",
     "resetlab._files",
     "resetlab.lti",
     "resetlab.reset",

@@ -1,6 +1,7 @@
 """The package layout: imports go one way (core -> paper never), and the wheel works alone."""
 
 import ast
+import email.parser
 import json
 import os
 import shutil
@@ -9,15 +10,26 @@ import sys
 import sysconfig
 import textwrap
 import tomllib
+import zipfile
+from importlib import metadata
 from pathlib import Path
 
 import pytest
+from packaging.requirements import Requirement
+from packaging.utils import canonicalize_name
 
 import resetlab
 
 LIB = Path(resetlab.__file__).resolve().parent
 CHECKOUT = LIB.parent.parent
 PAPER = "resetlab.paper"
+#: The top-level modules of the extras (and of the test tools): ``pip install resetlab``
+#: installs none of them, so no core module may load one when it is imported.
+EXTRA_MODULES = ("papermill", "nbformat", "nbconvert", "nbclient", "ipykernel", "IPython",
+                 "jupyter_client", "jupyter_core", "dask", "distributed", "latex2mathml",
+                 "jsonschema", "filelock")
+#: ``[project] dependencies``: what ``pip install resetlab`` installs.
+CORE_DEPENDENCIES = {"numpy", "scipy", "control", "matplotlib", "numba"}
 
 
 def _module_name(path: Path) -> tuple[str, str]:
@@ -189,6 +201,9 @@ def find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
     ("def f():\n    import resetlab.plant\n    import argparse\n", "resetlab", [],
      ["f: resetlab.plant"]),
     ("def f():\n    from numpy import sin\n", "resetlab", [], []),
+    # an optional dependency (an extra) is imported where it is used: allowed
+    ("def f():\n    from distributed import Client\n    import nbformat\n", "resetlab", [],
+     []),
 ])
 def test_the_import_rules_see_every_form(source, package, private, inner):
     assert private_imports(source, package) == private
@@ -200,18 +215,21 @@ def test_the_cycle_finder_finds_a_cycle():
     assert find_cycle({"a": {"b"}, "b": {"c"}, "c": set()}) is None
 
 
+@pytest.mark.slow
 def test_no_private_name_is_imported_across_modules():
     bad = {m: private_imports(path.read_text(), package)
            for m, (path, package) in _library_modules().items()}
     assert not {m: v for m, v in bad.items() if v}
 
 
+@pytest.mark.slow
 def test_no_library_import_inside_a_function():
     bad = {m: function_imports(path.read_text(), package)
            for m, (path, package) in _library_modules().items()}
     assert not {m: v for m, v in bad.items() if v}
 
 
+@pytest.mark.slow
 def test_the_modules_import_each_other_without_a_cycle():
     modules = _library_modules()
     graph = module_graph(modules)
@@ -221,20 +239,29 @@ def test_the_modules_import_each_other_without_a_cycle():
 
 @pytest.mark.slow
 def test_importing_the_core_does_not_load_the_paper_suite():
-    """In a fresh interpreter: every core module imported, resetlab.paper still not loaded."""
+    """In a fresh interpreter: ``resetlab``, every core module and every lazy name of the
+    package imported, neither resetlab.paper nor a module of an extra (papermill, Dask,
+    nbformat, ...) is loaded: ``pip install resetlab`` (no extra) imports all of the core."""
     core = sorted(_module_name(p)[0] for p in _core_files())
     code = textwrap.dedent(f"""
         import importlib, sys
+        import resetlab
         for m in {core!r}:
             importlib.import_module(m)
+        for name in resetlab.__all__:  # the lazy loader's names
+            getattr(resetlab, name)
         print(sorted(k for k in sys.modules if k.startswith({PAPER!r})))
+        print(sorted(k for k in sys.modules if k.split(".")[0] in {EXTRA_MODULES!r}
+                     or k.startswith("jupyter")))
     """)
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, env={**os.environ, "MPLBACKEND": "Agg"})
-    assert out.stdout.strip() == "[]"
+    assert out.stdout.split("\n")[:2] == ["[]", "[]"], out.stdout
     assert "resetlab.plotting" in core and "resetlab.sim.kernel" in core
+    assert "resetlab.sweep" in core and "resetlab.sim.run" in core
 
 
+@pytest.mark.slow
 def test_the_core_package_does_not_reach_the_paper_suite():
     """In a fresh interpreter: ``resetlab``'s lazy attributes do not include the suite (no
     ``resetlab.paper`` before it is imported), and ``import resetlab.paper`` binds it as the
@@ -312,30 +339,49 @@ def _build_isolation_flags() -> list[str]:
     return ["--no-build-isolation"]
 
 
-@pytest.mark.slow
-def test_wheel_works_outside_the_checkout(tmp_path):
-    assert not tmp_path.resolve().is_relative_to(CHECKOUT)
-    src = _copy_source(tmp_path / "src")
-    pip = [sys.executable, "-m", "pip"]
-    subprocess.run([*pip, "wheel", "--no-deps", *_build_isolation_flags(), "-q",
-                    "-w", str(tmp_path / "dist"), str(src)], check=True, cwd=tmp_path)
-    (wheel,) = (tmp_path / "dist").glob("resetlab-*.whl")
-    # a venv without system site packages; the wheel goes in with the main venv's pip, and the
-    # dependencies come from the main venv's site-packages through a .pth file, which site
-    # appends AFTER the venv's own site-packages (where the wheel is); the main venv's
-    # editable-install .pth is not processed there (site reads .pth files of site dirs only)
-    venv = tmp_path / "venv"
+@pytest.fixture(scope="module")
+def wheel(tmp_path_factory) -> Path:
+    """resetlab's wheel (``pip wheel --no-deps``) built from a copy of the sources, once for
+    the tests of this module that install it."""
+    tmp = tmp_path_factory.mktemp("wheel")
+    assert not tmp.resolve().is_relative_to(CHECKOUT)
+    src = _copy_source(tmp / "src")
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps",
+                    *_build_isolation_flags(), "-q", "-w", str(tmp / "dist"), str(src)],
+                   check=True, cwd=tmp)
+    (built,) = (tmp / "dist").glob("resetlab-*.whl")
+    return built
+
+
+def _venv_with(wheel: Path, venv: Path) -> tuple[Path, Path]:
+    """A venv at ``venv`` without pip and without system site packages, ``wheel`` installed
+    in it (without its dependencies) by the main venv's pip: ``(python, site-packages)``."""
     subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True)
     py = venv / "bin" / "python"
-    subprocess.run([*pip, "--python", str(py), "install", "--no-deps", "-q", str(wheel)],
-                   check=True, cwd=tmp_path)
+    subprocess.run([sys.executable, "-m", "pip", "--python", str(py), "install", "--no-deps",
+                    "-q", str(wheel)], check=True, cwd=venv.parent)
     site = Path(subprocess.run([str(py), "-c", "import sysconfig; "
                                 "print(sysconfig.get_paths()['purelib'])"],
                                capture_output=True, text=True, check=True).stdout.strip())
-    (site / "zz_resetlab_dependencies.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
+    return py, site
+
+
+def _clean_env() -> dict[str, str]:
+    """This process's environment without what would point a run at the checkout."""
     env = {k: v for k, v in os.environ.items() if k not in ("RESETLAB_ROOT", "PYTHONPATH")}
+    return {**env, "MPLBACKEND": "Agg"}
+
+
+@pytest.mark.slow
+def test_wheel_works_outside_the_checkout(wheel, tmp_path):
+    assert not tmp_path.resolve().is_relative_to(CHECKOUT)
+    # the dependencies come from the main venv's site-packages through a .pth file, which
+    # site appends AFTER the venv's own site-packages (where the wheel is); the main venv's
+    # editable-install .pth is not processed there (site reads .pth files of site dirs only)
+    py, site = _venv_with(wheel, tmp_path / "venv")
+    (site / "zz_resetlab_dependencies.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
     run = subprocess.run([str(py), "-c", _WHEEL_SCRIPT], capture_output=True, text=True,
-                         cwd=tmp_path, env={**env, "MPLBACKEND": "Agg"})
+                         cwd=tmp_path, env=_clean_env())
     assert run.returncode == 0, run.stderr
     out = json.loads(run.stdout)
     # the wheel was imported, not the checkout
@@ -347,7 +393,184 @@ def test_wheel_works_outside_the_checkout(tmp_path):
     assert out["phase_deg"] == pytest.approx(15.0, abs=1e-9)  # the design's closed form
     assert out["finite"] and out["resets"] > 0
     # the package data (the calibrated stage) is in the wheel and equals the checkout's
-    assert out["stage"] == json.loads(json.dumps(resetlab.paper.load_stage().to_dict()))
+    from resetlab.paper import load_stage
+
+    assert out["stage"] == json.loads(json.dumps(load_stage().to_dict()))
     # no checkout above the working directory and no RESETLAB_ROOT: a message saying what to do
     assert out["find_root"] is not None and "set RESETLAB_ROOT" in out["find_root"]
     assert "no resetlab checkout" in out["find_root"]
+
+
+# -- the wheel without its extras ----------------------------------------------------------------
+#: The line of README.md above its library example (the first ```python block after it).
+LIBRARY_EXAMPLE = "<!-- library-example -->"
+
+
+def library_example(readme: str) -> str:
+    """The code of the README's library example: the first fenced ``python`` block after the
+    line :data:`LIBRARY_EXAMPLE`, which must occur once."""
+    lines = [line.strip() for line in readme.splitlines()]
+    if lines.count(LIBRARY_EXAMPLE) != 1:
+        raise ValueError(f"README.md must hold the line {LIBRARY_EXAMPLE!r} once, above the "
+                         f"library example's ```python block; found it "
+                         f"{lines.count(LIBRARY_EXAMPLE)} times")
+    start = lines.index(LIBRARY_EXAMPLE)
+    try:
+        fence = lines.index("```python", start + 1)
+        end = lines.index("```", fence + 1)
+    except ValueError:
+        raise ValueError(f"README.md has no complete ```python block after the line "
+                         f"{LIBRARY_EXAMPLE!r}") from None
+    return "\n".join(readme.splitlines()[fence + 1:end]) + "\n"
+
+
+@pytest.mark.parametrize("readme, code", [
+    (f"# x\n{LIBRARY_EXAMPLE}\nSome words.\n\n```python\nprint(1)\n\nprint(2)\n```\n"
+     "```python\nprint(3)\n```\n", "print(1)\n\nprint(2)\n"),
+    ("```python\nprint(0)\n```\n" f"{LIBRARY_EXAMPLE}\n```python\nprint(1)\n```\n",
+     "print(1)\n"),
+    (f"{LIBRARY_EXAMPLE}\n```python\nprint(1)\n", None),  # not closed
+    ("```python\nprint(1)\n```\n", None),  # no marker
+    (f"{LIBRARY_EXAMPLE}\n```python\nprint(1)\n```\n{LIBRARY_EXAMPLE}\n", None),  # twice
+])
+def test_the_library_example_is_read_from_the_readme(readme, code):
+    if code is None:
+        with pytest.raises(ValueError, match="library-example"):
+            library_example(readme)
+    else:
+        assert library_example(readme) == code
+
+
+def _requires_dist(wheel: Path) -> list[Requirement]:
+    """The ``Requires-Dist`` lines of the wheel's METADATA."""
+    with zipfile.ZipFile(wheel) as zf:
+        (name,) = [n for n in zf.namelist() if n.endswith(".dist-info/METADATA")]
+        meta = email.parser.BytesHeaderParser().parsebytes(zf.read(name))
+    return [Requirement(text) for text in meta.get_all("Requires-Dist") or ()]
+
+
+def _core_requirements(requirements: list[Requirement]) -> list[Requirement]:
+    """Those without an ``extra == ...`` marker: what ``pip install resetlab`` installs."""
+    return [r for r in requirements if r.marker is None or "extra" not in str(r.marker)]
+
+
+def _closure(requirements: list[Requirement]) -> dict[str, metadata.Distribution]:
+    """``name -> distribution`` of this venv for ``requirements`` and, recursively, theirs
+    (those whose marker is false here left out, the extras a requirement names followed)."""
+    found: dict[str, metadata.Distribution] = {}
+    done: set[tuple[str, str]] = set()
+    todo = list(requirements)
+    while todo:
+        req = todo.pop()
+        name = canonicalize_name(req.name)
+        if name not in found:
+            found[name] = metadata.distribution(req.name)
+        for extra in ("", *sorted(req.extras)):
+            if (name, extra) not in done:
+                done.add((name, extra))
+                subs = [Requirement(t) for t in found[name].requires or ()]
+                todo += [r for r in subs if r.marker is None
+                         or r.marker.evaluate({"extra": extra})]
+    return found
+
+
+def _expose(distributions: dict[str, metadata.Distribution], folder: Path) -> list[str]:
+    """A folder of symlinks to the distributions' top-level packages, modules, vendored
+    ``*.libs`` folders and ``.dist-info`` folders (from their RECORDs); the names linked."""
+    folder.mkdir()
+    for name, dist in sorted(distributions.items()):
+        assert dist.files, f"{name} has no RECORD: its files are unknown"
+        site = Path(dist.locate_file(""))
+        tops = {Path(f).parts[0] for f in dist.files}
+        for top in sorted(tops - {"..", "__pycache__"}):
+            if not top.endswith(".pth") and not (folder / top).exists():
+                (folder / top).symlink_to(site / top)
+    return sorted(p.name for p in folder.iterdir())
+
+
+_LEAN_SCRIPT = """
+import contextlib, io, json, pathlib, sys
+
+extras, example = json.loads(sys.argv[1]), sys.argv[2]
+out = {"importable": []}
+for name in extras:
+    try:
+        __import__(name)
+        out["importable"].append(name)
+    except ImportError:
+        pass
+printed = io.StringIO()
+with contextlib.redirect_stdout(printed):
+    exec(compile(example, "README.md (library example)", "exec"), {"__name__": "__main__"})
+out["example"] = printed.getvalue()
+
+import resetlab, resetlab.sweep
+out["file"] = resetlab.__file__
+out["loaded"] = sorted(m for m in sys.modules if m.split(".")[0] in extras)
+
+
+def error(call):
+    try:
+        call()
+    except ImportError as exc:
+        return str(exc)
+    return None
+
+
+def local_cluster():
+    with resetlab.sweep.executor(workers=2):
+        pass
+
+
+out["executor"] = error(local_cluster)
+out["sweep"] = error(lambda: resetlab.sweep.sweep(abs, [-1.0], workers=None))
+out["serial"] = resetlab.sweep.sweep(abs, [-1.0, 2.0], workers=1)
+# the suite: its package data without the extra; its notebooks' tools say what they need
+import resetlab.paper, resetlab.paper.report_math, resetlab.paper.report_notebooks
+out["stage"] = resetlab.paper.load_stage().to_dict()
+out["math"] = error(lambda: resetlab.paper.report_math.tex_to_html("x"))
+out["nbformat"] = error(lambda: resetlab.paper.report_notebooks.notebook_info(
+    pathlib.Path("run.ipynb")))
+print(json.dumps(out))
+"""
+
+
+@pytest.mark.slow
+def test_wheel_without_extras_runs_the_library_example(wheel, tmp_path):
+    """``pip install resetlab``, nothing else: the wheel in a venv of its own that sees the
+    core's dependencies (``Requires-Dist`` without an extra, and theirs) and nothing else
+    of the main venv; the README's library example runs there, the extras are absent, and
+    what needs one says which in one line."""
+    assert not tmp_path.resolve().is_relative_to(CHECKOUT)
+    example = library_example((CHECKOUT / "README.md").read_text(encoding="utf-8"))
+    requires = _requires_dist(wheel)
+    core = _core_requirements(requires)
+    assert {canonicalize_name(r.name) for r in core} == CORE_DEPENDENCIES  # pip show's
+    assert all(r.marker is None or r.marker.evaluate() for r in core)
+    assert len(core) < len(requires)  # the extras are declared, as extras
+    py, site = _venv_with(wheel, tmp_path / "venv")
+    closure = _closure(core)
+    linked = _expose(closure, tmp_path / "core-dependencies")
+    assert {"numpy", "scipy", "control", "matplotlib", "numba", "llvmlite"} <= set(linked)
+    assert any(n.endswith(".libs") for n in linked)  # numpy's, scipy's, pillow's vendored
+    (site / "zz_resetlab_core_dependencies.pth").write_text(f"{tmp_path / 'core-dependencies'}\n")
+    run = subprocess.run([str(py), "-c", _LEAN_SCRIPT, json.dumps(EXTRA_MODULES), example],
+                         capture_output=True, text=True, cwd=tmp_path, env=_clean_env())
+    assert run.returncode == 0, run.stderr
+    out = json.loads(run.stdout)
+    assert out["importable"] == [], f"the lean venv sees extras: {out['importable']}"
+    assert "crossover" in out["example"], out["example"]
+    where = Path(out["file"]).resolve()
+    assert where.is_relative_to(site.resolve()) and not where.is_relative_to(CHECKOUT)
+    assert out["loaded"] == []
+    for key, call in (("executor", "resetlab.sweep.executor(workers=2)"),
+                      ("sweep", "resetlab.sweep.sweep()")):
+        assert out[key] is not None and "\n" not in out[key], out[key]
+        assert out[key].startswith(f"{call} runs on ") and "resetlab[dask]" in out[key]
+    assert out["serial"] == [1.0, 2.0]
+    from resetlab.paper import load_stage  # the checkout's, to compare with
+
+    assert out["stage"] == json.loads(json.dumps(load_stage().to_dict()))
+    for key in ("math", "nbformat"):
+        assert out[key] is not None and "\n" not in out[key], out[key]
+        assert "needs the paper extra: pip install 'resetlab[paper]'" in out[key]

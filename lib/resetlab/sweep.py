@@ -9,6 +9,10 @@ many independent evaluations of one function. :func:`sweep` returns
 - on any Dask cluster, given its scheduler's address (``scheduler="tcp://host:8786"``) or a
   ``dask.distributed.Client`` connected to it.
 
+Dask is optional (the ``dask`` extra: ``pip install 'resetlab[dask]'``): without it
+``workers=1`` runs in the calling process, and a call that needs a cluster raises an
+ImportError of one line naming the call and the extra.
+
 **Why Dask** (``dask.distributed``). The same call runs on a laptop and on a cluster with no
 change of code: a local cluster by default, any scheduler by its address, whatever started it
 (``dask scheduler`` and ``dask worker`` by hand, a batch system through dask-jobqueue,
@@ -56,6 +60,7 @@ from typing import Any
 
 import numpy as np
 
+from ._extras import require
 from ._validate import count, describe, finite_scalar, positive_scalar
 from .plant import ModalPlant, Mode
 
@@ -205,8 +210,9 @@ def _local_options(workers, threads_per_worker, processes) -> None:
                          "the calling process: give workers=None (one per core) or >= 2")
 
 
-def _executor(client, scheduler, workers, threads_per_worker, processes) -> str:
-    """``"client"``, ``"scheduler"``, ``"local"`` or ``"serial"``, after checking the options."""
+def _executor(caller, client, scheduler, workers, threads_per_worker, processes) -> str:
+    """``"client"``, ``"scheduler"``, ``"local"`` or ``"serial"``, after checking the options
+    (and, but for ``"serial"``, that Dask is installed) for the public function ``caller``."""
     local_given = [n for n, v in (("workers", workers), ("threads_per_worker",
                                                           threads_per_worker),
                                   ("processes", processes)) if v is not None]
@@ -215,12 +221,17 @@ def _executor(client, scheduler, workers, threads_per_worker, processes) -> str:
                          f"and scheduler={describe(scheduler)}")
     if client is None and scheduler is None:
         _local_options(workers, threads_per_worker, processes)
-        return "serial" if workers == 1 else "local"
+        if workers == 1:
+            return "serial"
+        _require_dask(f"{caller}()" if workers is None else f"{caller}(workers={workers})",
+                      "a local Dask cluster" if workers is None else "a Dask cluster")
+        return "local"
     where = "client" if client is not None else "scheduler"
     if local_given:
         raise ValueError(f"{', '.join(local_given)} describe a local cluster and cannot be "
                          f"given with {where} (that cluster has its own workers)")
     if client is not None:
+        _require_dask(f"{caller}(client=...)", "a Dask cluster")
         from distributed import Client
 
         if not isinstance(client, Client):
@@ -229,7 +240,14 @@ def _executor(client, scheduler, workers, threads_per_worker, processes) -> str:
     if not isinstance(scheduler, str):
         raise TypeError(f"scheduler must be the address of a Dask scheduler (a str such as "
                         f"'tcp://host:8786'); got {describe(scheduler)}")
+    _require_dask(f"{caller}(scheduler={describe(scheduler, 80)})", "a Dask cluster")
     return "scheduler"
+
+
+def _require_dask(call: str, where: str) -> None:
+    """Import dask.distributed, or raise one line saying that ``call`` needs the dask extra."""
+    require("distributed", "dask", f"resetlab.sweep.{call} runs on {where}",
+            otherwise="give workers=1 to run in this process without Dask")
 
 
 def _progress_mode(progress) -> str:
@@ -492,6 +510,9 @@ def sweep(function: Callable[[Any], Any], items: Iterable, *, client=None,
         integer >= 1, or ``connect_timeout`` is not > 0.
     ConnectionError
         If no Dask scheduler answers at ``scheduler`` within ``connect_timeout`` seconds.
+    ImportError
+        Off the calling process, if Dask is not installed: one line naming the call and the
+        dask extra (``pip install 'resetlab[dask]'``).
 
     Notes
     -----
@@ -541,7 +562,7 @@ def sweep(function: Callable[[Any], Any], items: Iterable, *, client=None,
     if isinstance(items, str | bytes) or not isinstance(items, Iterable):
         raise TypeError(f"items must be an iterable of inputs (a list, a tuple, a generator); "
                         f"got {describe(items)}")
-    mode = _executor(client, scheduler, workers, threads_per_worker, processes)
+    mode = _executor("sweep", client, scheduler, workers, threads_per_worker, processes)
     show = _progress_mode(progress)
     if chunk is not None:
         count(chunk, "chunk")
@@ -582,8 +603,8 @@ def executor(*, scheduler: str | None = None, workers: int | None = None,
 
     Raises
     ------
-    ValueError, TypeError, ConnectionError
-        As :func:`sweep` for the same options.
+    ValueError, TypeError, ConnectionError, ImportError
+        As :func:`sweep` for the same options (raised when the block is entered).
 
     Examples
     --------
@@ -592,7 +613,7 @@ def executor(*, scheduler: str | None = None, workers: int | None = None,
     ...     run(abs, [-1, 2, -3])
     [1, 2, 3]
     """
-    mode = _executor(None, scheduler, workers, threads_per_worker, processes)
+    mode = _executor("executor", None, scheduler, workers, threads_per_worker, processes)
     connect_timeout = positive_scalar(connect_timeout, "connect_timeout", "s")
     if mode == "serial":
         yield lambda function, items: sweep(function, items, workers=1)

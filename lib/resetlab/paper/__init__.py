@@ -20,6 +20,11 @@ module imports this package). It holds the paper's data and procedures:
 
 Every submodule and name is imported on first use (:mod:`resetlab._lazy`), so the runner
 and the comparison command line start without the analysis modules.
+
+The notebooks' tools need the paper extra (``pip install 'resetlab[paper]'``: papermill,
+nbformat, nbconvert, latex2mathml, ipykernel): the runner and the report import them where
+they use them, and without them say so in one line. ``import resetlab.paper`` and
+:func:`load_stage` need the core's dependencies only.
 """
 
 from .._lazy import attach

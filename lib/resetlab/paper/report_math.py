@@ -14,6 +14,10 @@ The browser typesets MathML in a math font, one with an OpenType MATH table; the
 template names the usual ones (DejaVu Math TeX Gyre, of Debian's ``fonts-dejavu-extra``, Latin
 Modern Math, STIX Two Math, Cambria Math) before the generic ``math``. Without any, Chromium
 still draws every formula, but leaves a plain subscript (``msub``) on the baseline.
+
+latex2mathml comes with the paper extra (``pip install 'resetlab[paper]'``) and is imported
+on first use: without it, this module imports and a conversion says in one line what to
+install.
 """
 
 from __future__ import annotations
@@ -21,7 +25,7 @@ from __future__ import annotations
 import html
 import re
 
-from latex2mathml.converter import convert
+from .._extras import require
 
 __all__ = ["tex_to_html", "math_to_html"]
 
@@ -53,6 +57,8 @@ def tex_to_html(tex: str, display: bool = False) -> str:
     ValueError
         If latex2mathml cannot convert the formula, or keeps a command it does not know as
         raw TeX.
+    ImportError
+        If latex2mathml is not installed (the paper extra), in one line saying so.
 
     Examples
     --------
@@ -61,8 +67,10 @@ def tex_to_html(tex: str, display: bool = False) -> str:
     >>> tex_to_html(r"a < b", display=True)
     '<math display="block"><mrow><mi>a</mi><mo>&lt;</mo><mi>b</mi></mrow></math>'
     """
+    latex2mathml = require("latex2mathml.converter", "paper", "resetlab.paper.report_math "
+                           "writes the notebooks' formulas as MathML with latex2mathml")
     try:
-        mathml = convert(tex, display="block" if display else "inline")
+        mathml = latex2mathml.convert(tex, display="block" if display else "inline")
     except Exception as exc:  # latex2mathml's errors share no base class but Exception
         raise ValueError(f"cannot convert the formula ${tex}$ to MathML: "
                          f"{type(exc).__name__} {exc}".rstrip()) from exc

@@ -5,7 +5,8 @@ scripts it would load from a CDN (``templates/resetlab_notebook``), figures embe
 markdown's formulas as MathML (:func:`resetlab.paper.report_math.math_to_html`).
 
 nbformat and nbconvert are imported when first used: they take seconds to import, and the
-report's other modules (and the tests that read them) do not need them.
+report's other modules (and the tests that read them) do not need them. They come with the
+paper extra (``pip install 'resetlab[paper]'``); without it, a call says so in one line.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from .._extras import require
 from .report_math import math_to_html
 from .report_structure import templates_dir
 
@@ -40,9 +42,11 @@ def notebook_info(path: Path) -> dict[str, Any]:
         If the file cannot be read.
     ValueError
         If it is not a notebook.
+    ImportError
+        If nbformat is not installed (the paper extra), in one line saying so.
     """
-    import nbformat
-
+    nbformat = require("nbformat", "paper", "resetlab.paper.report_notebooks.notebook_info "
+                       "reads the executed notebooks with nbformat")
     nb = nbformat.read(path, as_version=4)
     pm = nb.metadata.get("papermill", {})
     params = pm.get("parameters", {})
@@ -63,12 +67,17 @@ def notebook_exporter() -> Any:
         The exporter, images embedded, with the filter ``resetlab_math``
         (:func:`~resetlab.paper.report_math.math_to_html`) that the template applies to the
         markdown cells.
-    """
-    from nbconvert import HTMLExporter
 
-    exporter = HTMLExporter(template_name="resetlab_notebook",
-                            extra_template_basedirs=[str(templates_dir())],
-                            embed_images=True)
+    Raises
+    ------
+    ImportError
+        If nbconvert is not installed (the paper extra), in one line saying so.
+    """
+    nbconvert = require("nbconvert", "paper", "resetlab.paper.report_notebooks."
+                        "notebook_exporter writes the notebooks' pages with nbconvert")
+    exporter = nbconvert.HTMLExporter(template_name="resetlab_notebook",
+                                      extra_template_basedirs=[str(templates_dir())],
+                                      embed_images=True)
     exporter.register_filter("resetlab_math", math_to_html)
     return exporter
 

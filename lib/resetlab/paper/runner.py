@@ -60,10 +60,11 @@ What papermill does not do, the runner does:
 
 The suite's commands (this runner, :mod:`~resetlab.paper.compare`,
 :mod:`~resetlab.paper.report`, :mod:`~resetlab.paper.scorecard_cli`) answer a
-user error (a bad argument or option, a missing or unreadable file, no checkout)
-in one line ``<command>: error: <message>`` on stderr with exit code 2, through
-:func:`run_command` and :class:`CommandParser`; any other exception is a bug and
-keeps its traceback.
+user error (a bad argument or option, a missing or unreadable file, no checkout,
+an extra not installed: papermill and nbformat come with ``pip install
+'resetlab[paper]'``) in one line ``<command>: error: <message>`` on stderr with exit
+code 2, through :func:`run_command` and :class:`CommandParser`; any other exception is a
+bug and keeps its traceback.
 """
 
 from __future__ import annotations
@@ -73,6 +74,7 @@ import ast
 import contextlib
 import copy
 import io
+import logging
 import math
 import os
 import re
@@ -85,6 +87,7 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
+from .._extras import MissingExtraError, require
 from .results import build_dir, find_root
 
 __all__ = ["ParameterError", "NotebookFailed", "UsageError", "Allowed", "SOURCE_FOLDERS",
@@ -197,8 +200,8 @@ def _cached(what: str, stem: str, make: Callable[[], Any]) -> Any:
 
 def _read(stem: str):
     """The notebook, parsed."""
-    import nbformat
-
+    nbformat = require("nbformat", "paper", "resetlab.paper.runner reads the notebooks with "
+                       "nbformat")
     return _cached("notebook", stem, lambda: nbformat.read(notebook_path(stem), as_version=4))
 
 
@@ -798,6 +801,25 @@ def _out_dir(out_dir: Path | str | None, stem: str) -> Path:
     return out
 
 
+class _PapermillInference(logging.Filter):
+    """Drops papermill's warnings from its own reading of the parameters cell.
+
+    papermill reads a parameters cell's assignments by a regular expression that takes a
+    line with a second ``=`` for one it cannot parse (``n = 2  # allowed(min=2)``), warns
+    about it and then about each passed value as an unknown parameter; the runner has
+    checked every value against the cell itself (:func:`check_parameters`), so those
+    warnings are noise. Every other message of papermill's logger passes.
+    """
+
+    DROPPED = ("Unable to parse line", "Passed unknown parameter")
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return not str(record.msg).startswith(self.DROPPED)
+
+
+_PAPERMILL_FILTER = _PapermillInference()
+
+
 def run_notebook(stem: str, parameters: Mapping[str, Any] | None = None,
                  out_dir: Path | str | None = None, kernel_name: str = "python3") -> Path:
     """Execute ``notebooks/<stem>.ipynb`` with papermill; return the executed notebook's path.
@@ -831,6 +853,8 @@ def run_notebook(stem: str, parameters: Mapping[str, Any] | None = None,
         If a cell raised; the partly executed copy is kept as ``<stem>.failed.ipynb``.
     KeyboardInterrupt
         On Ctrl-C (no executed notebook is written).
+    ImportError
+        If papermill or nbformat is not installed (the paper extra), in one line saying so.
     """
     params = dict(parameters or {})
     if "out_dir" in params:
@@ -840,8 +864,12 @@ def run_notebook(stem: str, parameters: Mapping[str, Any] | None = None,
     source = notebook_path(stem)
     out = _out_dir(out_dir, stem)
 
-    import papermill as pm
-    from traitlets.config import Config
+    pm = require("papermill", "paper", "resetlab.paper.runner.run_notebook runs the notebooks "
+                 "with papermill")
+    from traitlets.config import Config  # papermill's dependency
+
+    for name in ("papermill", "papermill.translators"):  # a filter is added once (a set)
+        logging.getLogger(name).addFilter(_PAPERMILL_FILTER)
 
     params["out_dir"] = str(out)
     target = out / "notebooks" / f"{stem}.ipynb"
@@ -952,7 +980,9 @@ def run_command(prog: str, body: Callable[[Sequence[str]], int],
     A user error is a :class:`UsageError` (an argument refused, also through
     :func:`checking_arguments`), a :class:`ParameterError`, a ``FileNotFoundError`` (a
     missing file, no checkout), another ``OSError`` about a path (one with a file name:
-    unreadable, a folder for a file), or one of ``user_errors``: it is printed as
+    unreadable, a folder for a file), an optional dependency not installed (the
+    ``MissingExtraError`` of :func:`resetlab._extras.require`, naming the extra to install),
+    or one of ``user_errors``: it is printed as
     ``<prog>: error: <message>`` on one line of stderr. Ctrl-C prints ``<prog>:
     interrupted`` and gives 130. Any other exception is a bug: it propagates, traceback
     and all.
@@ -984,7 +1014,8 @@ def run_command(prog: str, body: Callable[[Sequence[str]], int],
     except KeyboardInterrupt:
         print(f"{prog}: interrupted", file=sys.stderr)
         return 130
-    except (UsageError, ParameterError, FileNotFoundError, *user_errors) as exc:
+    except (UsageError, ParameterError, FileNotFoundError, MissingExtraError,
+            *user_errors) as exc:
         print(f"{prog}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except OSError as exc:
