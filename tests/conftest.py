@@ -13,10 +13,11 @@ from resetlab.units import hz_to_rad
 
 #: Markers given by the fixtures a test uses (so that ``make test-fast`` leaves them out):
 #: the session's quick notebook runs, a browser, a Dask cluster, the automatic design's quick
-#: search and the scorecards of test_scorecard.
+#: search, the scorecards of test_scorecard and the seven tuned cases of test_tuning.
 FIXTURE_MARKERS = {"quick_build": "notebook", "browser": "browser", "cluster": "cluster",
                    "client": "cluster", "made": "slow", "cards_quick": "slow",
-                   "cards_full": "slow", "toolbox_designs": "slow"}
+                   "cards_full": "slow", "toolbox_designs": "slow",
+                   "tuned_cases": "slow"}
 
 
 def pytest_collection_modifyitems(items):

@@ -265,6 +265,7 @@ def test_checker_accepts_the_shaped_cases(case):
     assert c.pm_deg >= 60.0 and c.gm_db >= 6.0 and c.s_peak_db <= 6.0
 
 
+@pytest.mark.slow
 def test_checker_finds_the_sensitivity_peak_of_case7():
     """Case 7's |S_er,1| peaks at 5.92 dB near the second mode (1185 Hz), not at the first."""
     c = check_constraints(paper_case(7))

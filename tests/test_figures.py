@@ -144,6 +144,7 @@ def test_fig6_multiple_resets():
     assert x[0] == 0.0 and x[-1] == pytest.approx(3e3 / 80.0, rel=0.01)  # three periods [ms]
 
 
+@pytest.mark.slow
 def test_resets_scan():
     f_dense = np.geomspace(20.0, 300.0, 50)
     predicted = {k: np.where(f_dense < 80.0, 6 if k == 5 else 2, 2) for k in (4, 5, 6, 7)}

@@ -23,6 +23,7 @@ def test_a_write_that_fails_leaves_the_previous_file_and_no_temporary(tmp_path):
     assert path.read_bytes() == "new ± 1\n".encode()
 
 
+@pytest.mark.slow
 def test_every_writer_of_the_library_writes_by_rename():
     """No module of lib/resetlab writes a file in place (write_text, or open for writing)
     but resetlab._files; the report writes its pages inside a folder it swaps in whole."""

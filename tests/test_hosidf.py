@@ -27,6 +27,7 @@ def test_even_harmonics_vanish(rng):
         assert np.all(rl.hosidf(R, [1.0, 10.0, 100.0], n) == 0)
 
 
+@pytest.mark.slow
 def test_no_reset_gives_base_linear(rng):
     # A_rho = I: no state jumps, H_1 = R_bl(jw), higher harmonics vanish
     A = -np.diag([30.0, 300.0]) + rng.standard_normal((2, 2))

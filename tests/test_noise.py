@@ -78,6 +78,7 @@ def test_welch_band_power_matches_the_spectrum(welch_of, name, band):
         assert tol < 0.06  # "within a few percent" holds where the record resolves it
 
 
+@pytest.mark.slow
 def test_flicker_slope_is_minus_one(welch_of):
     """In 1-10 Hz, two to three decades below the corner, the least-squares slope of log PSD
     against log f of the 5 ms record's Welch estimate is -1 +- 0.05, and equals the slope

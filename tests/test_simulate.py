@@ -461,6 +461,7 @@ def test_a_continuous_loop_is_discretised_once(cases, plant, monkeypatch):
     assert len(calls) == 3
 
 
+@pytest.mark.slow
 def test_loops_around_one_plant_discretise_it_once(cases, plant, monkeypatch):
     """The run functions remember each block's discrete form by its contents: two loops
     around one plant and damping loop (a design search's many candidates) hold the plant's
