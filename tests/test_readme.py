@@ -1,4 +1,5 @@
-"""The README's "Your own stage" block runs as written, on the FRF of a three-mode model."""
+"""The README's code blocks run as written: the library example, and "Your own stage" on the FRF
+of a three-mode model."""
 
 import re
 import warnings
@@ -17,6 +18,38 @@ def _block(section: str) -> str:
     blocks = re.findall(r"```python\n(.*?)```", body, flags=re.S)
     assert len(blocks) == 1, f"README section {section!r} must hold one python block"
     return blocks[0]
+
+
+def library_example() -> str:
+    """The README's library example: the python block after the line ``<!-- library-example -->``
+    (also run from the wheel installed without extras, ``tests/test_layout.py``)."""
+    text = (find_root() / "README.md").read_text()
+    assert "<!-- library-example -->\n" in text, "README.md has no <!-- library-example --> block"
+    after = text.split("<!-- library-example -->\n", 1)[1]
+    match = re.match(r"```python\n(.*?)```", after, flags=re.S)
+    assert match, "the line after <!-- library-example --> must open a python block"
+    return match.group(1)
+
+
+def test_every_python_block_of_the_readme_is_run():
+    """Each python block of the README is one that a test here runs."""
+    text = (find_root() / "README.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)
+    assert sorted(blocks) == sorted([library_example(), _block("Your own stage")])
+
+
+@pytest.mark.slow
+def test_the_library_example_runs(capsys):
+    """The block runs, and what it prints holds: the tuned loop within its bounds, the sampled loop
+    tracking (its last error below the reference's amplitude), resets counted."""
+    scope: dict = {}
+    exec(compile(library_example(), "README.md", "exec"), scope)
+    out = capsys.readouterr().out
+    m = scope["tuned"].margins
+    assert m.phase_margin >= np.deg2rad(45.0) - 1e-4 and m.gain_margin >= 2.0 * (1 - 1e-6)
+    assert "crossover" in out and "pseudo-sensitivity peak" in out and "resets per period" in out
+    res = scope["res"]
+    assert np.all(np.isfinite(res.y)) and abs(res.e[-1]) < 1.0 and res.reset_times.size > 0
 
 
 @pytest.mark.slow
