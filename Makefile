@@ -16,6 +16,10 @@ PY := $(VENV)/bin/python
 BUILD := $(ROOT)/build
 STAMP := $(VENV)/.installed
 export JUPYTER_PLATFORM_DIRS := 1
+# Bytecode caching on (__pycache__/ is git-ignored): where the machine turns it off, every
+# process (each test worker, each notebook's kernel) compiles the library again and pytest
+# rewrites the assertions of every test module again, about a third of make test-fast.
+unexport PYTHONDONTWRITEBYTECODE
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
 
 STEMS := $(basename $(notdir $(wildcard $(ROOT)/notebooks/*.ipynb)))
@@ -45,7 +49,7 @@ DESIGN_FILES := $(foreach f,case8.json case7_constrained.json search.json,$(DESI
 TEST_WORKERS ?= auto
 FAST := not notebook and not browser and not cluster and not slow
 
-.PHONY: all test test-fast bench clean venv compare lint report lab design
+.PHONY: all test test-fast bench clean venv compare lint report lab design docs
 
 all: $(EXECUTED) compare report
 
@@ -90,6 +94,13 @@ compare: $(EXECUTED) | $(STAMP)
 # missing, when a notebook's results, executed copy or figure is not there.
 report: $(EXECUTED) | $(STAMP)
 	$(PY) -m resetlab.paper.report --build $(BUILD)
+
+# The documentation site, build/docs/index.html (docs/conf.py): strict (-W: every warning an
+# error; -n: every unresolved reference one), offline. Its gallery is the executed notebooks of
+# the last make all and its report (build/notebooks/, build/report/; it says "run make all
+# first" when they are missing), shown as they ran.
+docs: $(STAMP)
+	$(PY) -m sphinx -W --keep-going -n -b html $(ROOT)/docs $(BUILD)/docs
 
 # The notebooks in JupyterLab (the lab extra), on the kernel make all uses: python3 of .venv/
 # (its kernelspec is the venv's own, which JupyterLab run from the venv prefers). As root (a

@@ -411,7 +411,7 @@ def save_frf(frd: ct.FrequencyResponseData, path: Path | str, *, magnitude: str 
     magnitude : {'abs', 'db'}
         Write ``magnitude`` (``|G|``) or ``magnitude_db`` (``20 log10 |G|``).
     comment : str, optional
-        Written first, each of its lines as a ``# `` comment (e.g. the provenance).
+        Written first, each of its lines as a comment line starting ``#`` (e.g. the provenance).
 
     Returns
     -------
@@ -904,7 +904,7 @@ class PlantFit:
         Parameters
         ----------
         omega : array_like, optional
-            Angular frequencies [rad/s], finite and > 0; default :attr:`omega`.
+            Angular frequencies [rad/s], finite and > 0; default ``omega``.
 
         Returns
         -------

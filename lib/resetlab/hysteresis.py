@@ -14,16 +14,16 @@ Why this model (rather than Bouc-Wen or a Preisach density):
   their order, not on their timing (triangles at 1 Hz and at 300 Hz with the same extremes
   trace the same loop);
 - its minor loops close and are congruent, and a reversal is forgotten once the input
-  passes the reversal before it (wiping out): Masing's rule, every branch after a reversal
-  at ``(u_R, y_R)`` is ``y = y_R +- 2 phi(|u - u_R|/2)`` with ``phi`` the virgin (initial
-  loading) curve;
+  passes the reversal before it (wiping out): Masing's rule [BrokateSprekels1996]_, every
+  branch after a reversal at ``(u_R, y_R)`` is ``y = y_R +- 2 phi(|u - u_R|/2)`` with ``phi``
+  the virgin (initial loading) curve;
 - hence a closed-form major loop, width ratio and describing function to test against,
   and the amplitude dependence set explicitly by the threshold density (uniform thresholds
   give Rayleigh-type loops, width growing as the amplitude squared);
 - it is exactly invertible where its branches are strictly increasing (with ``gain > 0``:
   ``linear_weight > 0`` and every partial sum ``linear_weight + weights[0] + ... +
   weights[i] > 0``, the slopes of the virgin curve): the inverse is a PI operator too
-  [Krejci2001], so a compensator can be built from it (not done here);
+  [Krejci2001]_, so a compensator can be built from it (not done here);
 - it is a per-sample update with no differential equation to discretise: a compiled
   simulation kernel evaluates it as the reference :meth:`PrandtlIshlinskii.apply` does.
 

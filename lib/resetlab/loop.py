@@ -1148,7 +1148,7 @@ class DualLoop(ResetLoop):
         Inner-loop damping controller ``C_d(s)`` (``u = u_t - C_d y``).
     tracking : control.LTI
         Linear part ``C_t(s)`` in series after the reset element (:attr:`tracking`,
-        the same block as :attr:`c_pos`).
+        the same block as ``c_pos``).
     reset : ResetElement or CgLp, optional
         Reset element including its feedthrough ``D_R``; None for a linear loop. A
         CgLp's linear part goes in series before ``C_t``.
@@ -1203,7 +1203,7 @@ class DualLoop(ResetLoop):
 
     @property
     def tracking(self) -> ct.LTI:
-        """``C_t``: the post-filter :attr:`c_pos` under the paper's name."""
+        """``C_t``: the post-filter ``c_pos`` under the paper's name."""
         return self.c_pos
 
     @tracking.setter

@@ -17,7 +17,7 @@ rule for ``int_{df/2}^{f_N} S(f) df`` (the bins' cells, the Nyquist one half as 
 For white noise (``S = 2 sigma^2 dt``) ``H_k = sigma`` and ``y`` is ``sigma x`` less
 its mean over the ``m`` samples. Below the lowest bin the spectrum is not represented (a finite
 record has no slower content); below ``f_min_hz``, if given, it is held at ``S(f_min_hz)``.
-This is the construction of [Timmer1995] (Gaussian Fourier coefficients scaled by
+This is the construction of [Timmer1995]_ (Gaussian Fourier coefficients scaled by
 ``sqrt(S)``), drawn through the FFT of white noise so that the draw is numpy's own white
 noise for a given seed.
 
@@ -28,7 +28,7 @@ Written by hand, as nothing in use has it: numpy's ``Generator`` draws white noi
 other distributions only; ``scipy.signal`` estimates spectra (``welch``, ``periodogram``)
 and designs filters, but has no generator for a prescribed PSD (a rational filter cannot
 make 1/f exactly); the ``colorednoise`` package on PyPI (``powerlaw_psd_gaussian``, after
-[Timmer1995]) makes pure power laws ``1/f^beta`` normalised to unit variance, not a given
+[Timmer1995]_) makes pure power laws ``1/f^beta`` normalised to unit variance, not a given
 PSD in absolute units, and would be a new dependency for one function.
 
 References

@@ -46,7 +46,7 @@ from .units import rad_to_deg
 
 __all__ = ["theta_n", "ResetStability", "reset_stability", "BRANCH_LOW", "BRANCH_HIGH"]
 
-#: The two sectors of the condition, as :attr:`ResetStability.branch` names them [rad].
+#: The two sectors of the condition, as ``ResetStability.branch`` names them [rad].
 BRANCH_LOW = "(-pi/2, pi)"
 BRANCH_HIGH = "(0, 3pi/2)"
 

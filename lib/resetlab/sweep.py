@@ -416,7 +416,7 @@ def _on_client(client, function: Callable, items: list, chunk: int | None,
 
 
 def _still_running(futures: list) -> bool:
-    """True if the futures are still running :data:`PROGRESS_AFTER` seconds from now (and none
+    """True if the futures are still running ``PROGRESS_AFTER`` seconds from now (and none
     has failed: a failure ends the sweep)."""
     end = time.monotonic() + PROGRESS_AFTER
     while time.monotonic() < end:
@@ -479,10 +479,10 @@ def sweep(function: Callable[[Any], Any], items: Iterable, *, client=None,
     progress : bool, optional
         Show Dask's progress bar (on standard output) while the sweep runs (True), never
         (False), or (None, default) when standard output is a terminal or a Jupyter kernel
-        and the sweep is still running after :data:`PROGRESS_AFTER` seconds. A serial
+        and the sweep is still running after ``PROGRESS_AFTER`` seconds. A serial
         sweep shows none.
     chunk : int, optional
-        Items per Dask task, >= 1 (default: about :data:`TASKS_PER_THREAD` tasks per worker
+        Items per Dask task, >= 1 (default: about ``TASKS_PER_THREAD`` tasks per worker
         thread; a larger chunk saves the overhead of a task, about a millisecond, on
         short items).
     connect_timeout : float

@@ -242,6 +242,20 @@ def _is_integer(checker: object, value: object) -> bool:
     return isinstance(value, numbers.Integral) or (isinstance(value, float) and value.is_integer())
 
 
+#: Keywords whose meaning depends on each other within one schema object (draft 2020-12):
+#: ``items`` applies only to the elements after ``prefixItems``, ``additionalProperties`` to
+#: the properties the other two do not name, ``then``/``else`` to ``if``. A definition is not
+#: merged into a referring schema that holds one keyword of a group while it holds another.
+_INTERACTING = (frozenset({"prefixItems", "items"}),
+                frozenset({"properties", "patternProperties", "additionalProperties"}),
+                frozenset({"if", "then", "else"}))
+
+
+def _interacting(a: Mapping, b: Mapping) -> bool:
+    """Whether merging ``b`` into ``a`` would change what a keyword of either applies to."""
+    return any(group & a.keys() and group & b.keys() for group in _INTERACTING)
+
+
 def _resolved(node: object, defs: Mapping, blocks: frozenset) -> object:
     """``node`` with each ``$ref`` replaced by the definition it names, a reference to one of
     ``blocks`` by ``true``.
@@ -258,7 +272,7 @@ def _resolved(node: object, defs: Mapping, blocks: frozenset) -> object:
     out = {k: _resolved(v, defs, blocks) for k, v in node.items() if k != "$ref"}
     if "$ref" in node and node["$ref"].removeprefix("#/$defs/") not in blocks:
         target = _resolved(defs[node["$ref"].removeprefix("#/$defs/")], defs, blocks)
-        if (out.keys() & target.keys()) - {"description", "title"}:
+        if (out.keys() & target.keys()) - {"description", "title"} or _interacting(out, target):
             out["allOf"] = [*out.get("allOf", []), target]
         else:
             out = {k: v for k, v in out.items() if k not in ("description", "title")} | target

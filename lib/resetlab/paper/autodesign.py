@@ -319,7 +319,7 @@ class AutoDesign:
         Its tracking gain [-].
     controller : resetlab.paper.spec.ControllerSpec
         The design as a controller (:func:`design_spec`, named "Case 8"): what
-        ``make design`` writes; its ``loop()`` is :attr:`loop`, bit for bit.
+        ``make design`` writes; its ``loop()`` is ``loop``, bit for bit.
     loop : DualLoop
         The loop, checked stable.
     margins : LoopMargins
@@ -327,7 +327,8 @@ class AutoDesign:
     s_peak_db : float
         Peak of ``|S_er,1|`` [dB] (refined).
     resets_max : int
-        Largest predicted resets per period over 20-300 Hz (:data:`N_HARMONICS`).
+        Largest predicted resets per period over 20-300 Hz
+        (:data:`~resetlab.paper.constraints.N_HARMONICS`).
     binding : tuple of str
         The constraints that bind at the optimum: the margin constraints at their bound
         (``pm``, ``gm``, ``s_peak``; ``measured pm`` etc. with ``confirm="margins"``),
@@ -553,8 +554,8 @@ def evaluate_design(parameters: Mapping[str, float], plant=None, *, k_p: float |
     Raises
     ------
     TypeError, ValueError
-        If ``parameters`` is malformed (see :func:`build_loop`), ``k_p`` is not > 0, or a
-        grid size is out of range.
+        If ``parameters`` is malformed (see :func:`~resetlab.paper.design_space.build_loop`),
+        ``k_p`` is not > 0, or a grid size is out of range.
 
     Examples
     --------
@@ -772,8 +773,8 @@ def omega_b_of_cost(cost: float) -> float:
     Parameters
     ----------
     cost : float
-        A cost of the search (:attr:`Evaluation.cost`, an entry of
-        :attr:`OptimisationHistory.best_cost`).
+        A cost of the search (``Evaluation.cost``, an entry of
+        ``OptimisationHistory.best_cost``).
 
     Returns
     -------

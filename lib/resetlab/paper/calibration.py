@@ -295,8 +295,8 @@ def inner_loop_poles(plant: ModalPlant, pade_order: int = 8) -> NDArray[np.compl
     The closed loop's state matrix is assembled from the modal plant's own realisation (a
     second-order block per mode, the lag, the Pade filter in companion form) and the NRC's
     first-order state: the poles of python-control's ``feedback`` of
-    :meth:`ModalPlant.realisation`, an order of magnitude faster, as the fit evaluates them at
-    every step (``make bench`` measures the ratio).
+    :meth:`~resetlab.plant.ModalPlant.realisation`, an order of magnitude faster, as the fit
+    evaluates them at every step (``make bench`` measures the ratio).
 
     Parameters
     ----------
@@ -390,7 +390,7 @@ def _starts(n_starts: int, seed: int, start: ModalPlant | None, ev: _Evaluator,
 
 
 def model_cells(plant: ModalPlant, omega: NDArray | None = None) -> dict:
-    """``{(quantity, case): value}`` in Table VI units, by :class:`DualLoop` with refinement.
+    """``{(quantity, case): value}`` in Table VI units, by :class:`~resetlab.DualLoop`, refined.
 
     Parameters
     ----------
@@ -429,7 +429,7 @@ def calibrate_plant(start: ModalPlant | None = None, n_starts: int = 6, max_nfev
     Parameters
     ----------
     start : ModalPlant, optional
-        First starting point (three modes); default :func:`default_start`.
+        First starting point (three modes); default ``default_start()``.
     n_starts : int
         Number of starts: ``start`` and ``n_starts - 1`` random ones in the bounds.
     max_nfev : int

@@ -500,7 +500,7 @@ def increase_about(values: Mapping[int, float], quantity: str, stated_hz: float,
     two cells, (Case 1, Case ``case``) [Hz]. "About" allows what the paper's rounding and the
     model's accuracy on the two cells allow, no more: ``rounding_hz`` (0.5 Hz when the paper
     rounds the difference of its table to whole Hz, e.g. 54.7 -> "55"; 2.5 Hz for a figure
-    rounded to 5 Hz, e.g. 63.8 -> "65") plus ``cell_rtol`` (1.8 %: :data:`CELL_RTOL`) of each
+    rounded to 5 Hz, e.g. 63.8 -> "65") plus ``cell_rtol`` (1.8 %: ``CELL_RTOL``) of each
     cell, the two combined in quadrature as independent errors of the two cells::
 
         |increase - stated| <= rounding_hz + cell_rtol * hypot(paper_hz[0], paper_hz[1])
@@ -967,7 +967,7 @@ def harmonics_comparable(harmonics: Mapping[int, NDArray], f_hz: NDArray, cases:
     response".
 
     ``harmonics`` maps case -> the error harmonics ``S_n`` (rows n = 1, 3, 5, ...; columns
-    the Hz grid ``f_hz``), e.g. :attr:`resetlab.loop.PseudoSensitivity.S`. The harmonic
+    the Hz grid ``f_hz``), e.g. ``resetlab.loop.PseudoSensitivity.S``. The harmonic
     content is ``sqrt(sum_{n>1} |S_n|^2)``; "comparable" is read as at least ``min_ratio``
     (0.5: within a factor of two, 6 dB) of ``|S_1|``. Holds when, for every case of
     ``cases``, the largest ratio over ``band_hz`` reaches ``min_ratio``.

@@ -107,7 +107,7 @@ def check_parameters(parameters: object) -> dict[str, float]:
     Returns
     -------
     dict
-        ``name -> float``, in :data:`PARAMETERPARAMETER_NAMES`' order.
+        ``name -> float``, in :data:`PARAMETER_NAMES`' order.
 
     Raises
     ------

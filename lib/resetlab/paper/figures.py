@@ -11,25 +11,25 @@ CgLps, simulation and measurement results) and returns the
 :func:`resetlab.plotting.save_figure` and shows it inline. Nothing here
 computes a result that is written to ``results/``: only responses to plot.
 
-============================  =================================================  ==============
-function                      paper figure                                       notebook
-============================  =================================================  ==============
-:func:`fig1b_plant`           Fig. 1b, the (calibrated) plant                    ``plant``
-:func:`plant_sensitivity_map` Table VI cells against plant parameters (extra)    ``plant``
-:func:`fig3_cglp_hosidf`      Fig. 3, HOSIDF of the CgLp designs                 ``cglp_hosidf``
-:func:`fig4_open_loop`        Fig. 4 (tuned), Fig. 9 predicted (Table V)         ``open_loop``
-:func:`fig5_sensitivity`      Fig. 5 (tuned), Fig. 11 predicted (Table V)        ``sensitivity``
-:func:`fig6_multiple_resets`  Fig. 6, sine response at 80 Hz with its resets     ``multiple_reset``
-:func:`resets_scan`           resets per period over frequency (extra)           ``multiple_reset``
-:func:`fig7_shaping_filter`   Fig. 7, the shaping filter                         ``shaping_filter``
-:func:`fractional_fit`        C_L and its rational fit (extra)                   ``shaping_filter``
-:func:`fig8_shaped_hosidf`    Fig. 8, third harmonic with and without C_s        ``shaping_filter``
-:func:`fig10_closed_loop`     Fig. 10 predicted (HOSIDF T_yr)                    ``closed_loop``
-:func:`fig9_measured`         Fig. 9 measured (virtual experiment)               ``virtual_..``
-:func:`fig10_measured`        Fig. 10 measured (virtual experiment)              ``virtual_..``
-:func:`fig11_measured`        Fig. 11 measured (virtual experiment)              ``virtual_..``
-:func:`fig12_tracking`        Fig. 12, triangular tracking at 50 and 100 Hz      ``tracking``
-============================  =================================================  ==============
+==============================  ===============================================  ==================
+function                        paper figure                                     notebook
+==============================  ===============================================  ==================
+:func:`fig1b_plant`             Fig. 1b, the (calibrated) plant                  ``plant``
+:func:`plant_sensitivity_map`   Table VI cells against plant parameters (extra)  ``plant``
+:func:`fig3_cglp_hosidf`        Fig. 3, HOSIDF of the CgLp designs               ``cglp_hosidf``
+:func:`fig4_open_loop`          Fig. 4 (tuned), Fig. 9 predicted (Table V)       ``open_loop``
+:func:`fig5_sensitivity`        Fig. 5 (tuned), Fig. 11 predicted (Table V)      ``sensitivity``
+:func:`fig6_multiple_resets`    Fig. 6, sine response at 80 Hz with its resets   ``multiple_reset``
+:func:`resets_scan`             resets per period over frequency (extra)         ``multiple_reset``
+:func:`fig7_shaping_filter`     Fig. 7, the shaping filter                       ``shaping_filter``
+:func:`fractional_fit`          C_L and its rational fit (extra)                 ``shaping_filter``
+:func:`fig8_shaped_hosidf`      Fig. 8, third harmonic with and without C_s      ``shaping_filter``
+:func:`fig10_closed_loop`       Fig. 10 predicted (HOSIDF T_yr)                  ``closed_loop``
+:func:`fig9_measured`           Fig. 9 measured (virtual experiment)             ``virtual_..``
+:func:`fig10_measured`          Fig. 10 measured (virtual experiment)            ``virtual_..``
+:func:`fig11_measured`          Fig. 11 measured (virtual experiment)            ``virtual_..``
+:func:`fig12_tracking`          Fig. 12, triangular tracking at 50 and 100 Hz    ``tracking``
+==============================  ===============================================  ==================
 """
 
 from __future__ import annotations

@@ -423,7 +423,9 @@ _TABLE_RE = re.compile(r"\bTable ([IVX]+)\b")
 
 
 def section_of(source: str) -> str:
-    """The key of the section a row's ``source`` names (``Sec. IV-A: ...``, ``Table VI: ...``).
+    """The key of the section a row's ``source`` names (a section, a table or a figure).
+
+    A source starts with what it names: ``Sec. IV-A: ...``, ``Table VI: ...``.
 
     Parameters
     ----------

@@ -274,7 +274,7 @@ class ExpectedRow:
         Parameters
         ----------
         value : float
-            A reproduced value, in :attr:`unit`.
+            A reproduced value, in ``unit``.
 
         Returns
         -------
@@ -508,7 +508,7 @@ def verdict_lines(rows: Iterable[ResultRow], *, case: bool = False, tag: str = "
     rows : iterable of ResultRow
         Result rows, claims among them (:func:`claim`).
     case : bool
-        Start each line with ``case <case> `` (claims checked per case).
+        Start each line with ``case <case>`` and a space (claims checked per case).
     tag : str
         Words put in parentheses after the id (``pm_at_least_60deg (linear stage): ...``),
         e.g. the data a claim was checked on; none if empty.
@@ -550,7 +550,7 @@ def print_verdicts(rows: Iterable[ResultRow], *, case: bool = False, tag: str = 
     rows : iterable of ResultRow
         Result rows, claims among them; rows of another unit than ``verdict`` print nothing.
     case : bool
-        Start each line with ``case <case> ``.
+        Start each line with ``case <case>`` and a space.
     tag : str
         Words put in parentheses after the claim's id; none if empty.
     notes : bool
@@ -755,7 +755,7 @@ class ComparisonRow:
 
     @property
     def failed(self) -> bool:
-        """True if the verdict is a failing one (:data:`FAILING`)."""
+        """True if the verdict is a failing one (``FAILING``)."""
         return self.verdict in FAILING
 
     def message(self) -> str:
@@ -996,7 +996,7 @@ class Summary:
 
 @dataclass(frozen=True)
 class Comparison:
-    """All rows of one or more stems; ``ok`` when none fails (see :data:`FAILING`).
+    """All rows of one or more stems; ``ok`` when none fails (see ``FAILING``).
 
     Attributes
     ----------

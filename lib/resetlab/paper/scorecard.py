@@ -239,7 +239,7 @@ class Robustness:
         Parameters
         ----------
         index : int or None
-            The plant's index in :attr:`variants` (None: no plant).
+            The plant's index in ``variants`` (None: no plant).
 
         Returns
         -------

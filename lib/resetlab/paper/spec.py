@@ -509,7 +509,7 @@ class TrackingBlock(_Block):
         Parameters
         ----------
         j : int
-            The notch's index in :attr:`notches` (0: ``N_1``).
+            The notch's index in ``notches`` (0: ``N_1``).
         **fields : float
             New values of ``f_hz``, ``q_num``, ``q_den``.
 

@@ -77,7 +77,7 @@ delay (as states, a kernel of straight-line code with a few lines per state: its
 run took 25 s for 100 samples, 72 s for 300 and 10 minutes for 1000 on the project's
 machine) keeps the buffer's first 1 to 4 samples and its last 1
 to 5 (the plant's inputs ``q[m-1]``, ``q[m]`` among them) as states, and its middle, a
-multiple of 4 samples (:attr:`ClosedLoopMatrices.ring_delay`), in a ring buffer of the
+multiple of 4 samples (``ClosedLoopMatrices.ring_delay``), in a ring buffer of the
 kernel (:mod:`resetlab.sim.kernel`): the same delay line, simulated exactly, in a kernel
 whose size does not depend on the delay (one compiled kernel serves every long delay of
 a loop with the same ``m mod 4``). The matrices are those of the all-states loop with
@@ -364,7 +364,7 @@ class DiscreteLoop:
 
     @property
     def tracking(self) -> ct.StateSpace | None:
-        """``C_t``: the discretised post-filter :attr:`c_pos` under the paper's name."""
+        """``C_t``: the discretised post-filter ``c_pos`` under the paper's name."""
         return self.c_pos
 
     def base_linear_open_loop(self, omega: ArrayLike) -> NDArray[np.complex128]:
@@ -709,8 +709,9 @@ def discretise(loop: ResetLoop, dt: float) -> DiscreteLoop:
     Returns
     -------
     DiscreteLoop
-        Reusable by :func:`simulate` and :func:`simulate_many` at the same ``dt``:
-        discretise once, simulate many times (a new object on every call).
+        Reusable by :func:`~resetlab.sim.run.simulate` and
+        :func:`~resetlab.sim.run.simulate_many` at the same ``dt``: discretise once, simulate
+        many times (a new object on every call).
 
     Raises
     ------

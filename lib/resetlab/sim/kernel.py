@@ -16,7 +16,7 @@ step). How it is fast:
   in ``[F; H F]`` out of 1050, the delay buffer being mostly zeros). The entries are
   *values* passed at run time, so all loops of one pattern share one compiled function
   (the paper's seven cases on one plant have three patterns). The sums are taken in one
-  fixed order, that of a dense sweep over four columns at a time (:class:`_Layout`), and no
+  fixed order, that of a dense sweep over four columns at a time (``_Layout``), and no
   multiply-add is fused, so a loop gives the dense sweep's results bit for bit (zero
   entries are left out: adding an exact zero changes no sum). That matters where a trigger
   hovers at rounding level (a noiseless 1 Hz triangle: ``e_s`` of 1e-17 for long
@@ -46,7 +46,7 @@ step). How it is fast:
   the plain one (``make bench``).
 - **A ring buffer for a long plant delay.** A delay of more than
   :data:`~resetlab.sim.discrete.STATE_DELAY_LIMIT` samples leaves most of its buffer out of
-  the state (:attr:`~resetlab.sim.discrete.ClosedLoopMatrices.ring_delay`): the generated
+  the state (``ClosedLoopMatrices.ring_delay``): the generated
   code keeps those samples in an array of the delay plus :data:`CHECK_EVERY` values (so that
   a replay from the last good check finds its inputs unchanged), writes the state before
   the ring into it each step and reads the state after it from the sample written ``delay``

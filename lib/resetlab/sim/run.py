@@ -411,7 +411,7 @@ def simulate(loop: ResetLoop | DiscreteLoop, reference: ArrayLike, dt: float | N
     ----------
     loop : ResetLoop or DiscreteLoop
         The loop, any :class:`~resetlab.loop.ResetLoop` (DualLoop included;
-        discretised here at ``dt``), or one discretised by :func:`discretise`
+        discretised here at ``dt``), or one discretised by :func:`~resetlab.sim.discrete.discretise`
         (reusable: discretise once, simulate many times).
     reference : array_like, 1-D
         Reference ``r[k]`` at ``t = k dt`` [plant output units], finite.
@@ -446,7 +446,7 @@ def simulate(loop: ResetLoop | DiscreteLoop, reference: ArrayLike, dt: float | N
     ------
     TypeError
         If ``loop`` is not a ResetLoop (DualLoop included) or a DiscreteLoop, a block
-        of the loop is measured frequency-response data (:func:`discretise`),
+        of the loop is measured frequency-response data (:func:`~resetlab.sim.discrete.discretise`),
         ``reference`` is not real numbers (text, booleans, complex numbers and
         Python objects are refused), ``seed`` is not None or an integer (checked with
         noise or without) or ``input_nonlinearity`` is not a PrandtlIshlinskii operator.
@@ -463,7 +463,7 @@ def simulate(loop: ResetLoop | DiscreteLoop, reference: ArrayLike, dt: float | N
     -----
     SamplingWarning
         When a continuous loop is discretised here and a block has a pole or a zero at
-        or above the Nyquist frequency ``pi/dt`` (:func:`discretise`).
+        or above the Nyquist frequency ``pi/dt`` (:func:`~resetlab.sim.discrete.discretise`).
 
     Notes
     -----
@@ -621,7 +621,7 @@ def simulate_reset_element(reset: ResetElement, e_r: ArrayLike, dt: float, *,
     -----
     SamplingWarning
         If the element's flow or ``shaping`` has a pole or a zero at or above the
-        Nyquist frequency ``pi/dt`` (:func:`discretise`).
+        Nyquist frequency ``pi/dt`` (:func:`~resetlab.sim.discrete.discretise`).
 
     Examples
     --------
