@@ -43,8 +43,7 @@ LIB := $(filter-out $(wildcard $(ROOT)/lib/resetlab/paper/report*.py) %/paper/co
 # The committed designs (make design writes them; the design notebook reads them).
 DESIGNS := $(ROOT)/designs
 DESIGN_FILES := $(foreach f,case8.json case7_constrained.json search.json,$(DESIGNS)/$(f))
-# The tests on every core (pytest-xdist; the tests of a module sharing a costly module fixture
-# on one worker: tests/conftest.py). The fast inner loop leaves out what runs notebooks,
+# The tests on every core (pytest-xdist). The fast inner loop leaves out what runs notebooks,
 # a browser or a cluster, and every test of a tenth of a second or more; it runs in
 # one process (two workers would each pay the imports and first calls it is made of).
 TEST_WORKERS ?= auto
@@ -111,7 +110,7 @@ lab: $(STAMP)
 	$(PY) -m jupyter lab $(if $(filter 0,$(shell id -u)),--allow-root) $(ROOT)/notebooks
 
 test: $(STAMP)
-	cd $(ROOT) && $(PY) -m pytest -n $(TEST_WORKERS) --dist loadgroup
+	cd $(ROOT) && $(PY) -m pytest -n $(TEST_WORKERS)
 
 test-fast: $(STAMP)
 	cd $(ROOT) && $(PY) -m pytest -m '$(FAST)' -q

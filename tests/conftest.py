@@ -20,19 +20,11 @@ FIXTURE_MARKERS = {"quick_build": "notebook", "browser": "browser", "cluster": "
                    "tuned_cases": "slow"}
 
 
-#: Module-scoped fixtures of a second or more: every test of a module that uses one runs on one
-#: xdist worker (``--dist loadgroup``, the Makefile's), so that the fixture is made once, not once
-#: per worker that draws one of its tests (the quick design search, the docs site's build).
-MODULE_FIXTURES = ("made", "toolbox_designs", "site", "cards_quick", "cards_full", "tuned_cases")
-
-
 def pytest_collection_modifyitems(items):
     for item in items:
         for name, marker in FIXTURE_MARKERS.items():
             if name in item.fixturenames:
                 item.add_marker(marker)
-        if any(name in item.fixturenames for name in MODULE_FIXTURES):
-            item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::", 1)[0]))
 
 
 #: The paper's three mode frequencies [Hz] (Sec. II: 710 Hz, 1150 Hz, a mode near 2582 Hz).
