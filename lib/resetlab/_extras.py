@@ -20,8 +20,7 @@ class MissingExtraError(ImportError):
     """An optional dependency is not installed: the message names the extra that installs it.
 
     A subclass of ``ImportError`` (what a missing module raises), so that code guarding an
-    import catches it as usual; the suite's commands answer it in one line
-    (:func:`resetlab.paper.runner.run_command`).
+    import catches it as usual; the suite's commands answer it in one line.
     """
 
 
