@@ -42,7 +42,8 @@ LIB := $(filter-out $(wildcard $(ROOT)/lib/resetlab/paper/report*.py) %/paper/co
 
 # The committed designs (make design writes them; the design notebook reads them).
 DESIGNS := $(ROOT)/designs
-DESIGN_FILES := $(foreach f,case8.json case7_constrained.json search.json,$(DESIGNS)/$(f))
+DESIGN_FILES := $(foreach f,case8.json case7_constrained.json search.json front.json case9.json,\
+  $(DESIGNS)/$(f))
 # The tests on every core (pytest-xdist). The fast inner loop leaves out what runs notebooks,
 # a browser or a cluster, and every test of a tenth of a second or more; it runs in
 # one process (two workers would each pay the imports and first calls it is made of).
@@ -76,8 +77,8 @@ $(BUILD)/notebooks/sensitivity.ipynb: $(BUILD)/notebooks/open_loop.ipynb
 # calibration, which reads expected/tracking.csv.
 $(BUILD)/notebooks/design.ipynb: $(ROOT)/expected/tracking.csv $(DESIGN_FILES)
 
-# scorecard scores Case 8 (design's results/design_case8.json) beside Cases 1-7 and checks
-# Case 8's card against design's results/design.csv.
+# scorecard scores Cases 8 and 9 (design's results/design_case8.json, design_case9.json) beside
+# Cases 1-7 and checks Case 8's card against design's results/design.csv.
 $(BUILD)/notebooks/scorecard.ipynb: $(BUILD)/notebooks/design.ipynb
 
 # `make nb-<stem>` rebuilds one notebook (and what it makes) if it is out of date.

@@ -163,7 +163,9 @@ def test_make_design_reproduces_the_committed_quick_files(made):
     search, minutes long, is too long for a test: the quick one runs the same code on
     coarser grids and a smaller population), and the files say what made them."""
     _, paths, _ = made
-    assert sorted(p.name for p in paths) == sorted(FILES)
+    committed = {n for n in FILES if (DESIGNS_QUICK / n).exists()}
+    assert sorted(p.name for p in paths) == sorted(committed)
+    assert set(FILES) - committed <= {"case9.json"}  # written where a Case 9 was confirmed
     for p in paths:
         assert p.read_bytes() == (DESIGNS_QUICK / p.name).read_bytes(), p.name
     record = json.loads((DESIGNS_QUICK / "search.json").read_text())
@@ -213,7 +215,24 @@ def test_load_designs_names_what_is_missing_or_malformed(tmp_path):
                                                 r"design` writes it"):
         load_designs(tmp_path)
     for name in FILES:
-        (tmp_path / name).write_bytes((DESIGNS_QUICK / name).read_bytes())
+        if (DESIGNS_QUICK / name).exists():
+            (tmp_path / name).write_bytes((DESIGNS_QUICK / name).read_bytes())
+    good_front = (tmp_path / "front.json").read_text()
+    (tmp_path / "front.json").write_text('{"schema": "other"}')
+    with pytest.raises(ValueError, match="front.json: not a design front record"):
+        load_designs(tmp_path)
+    front = json.loads(good_front)
+    front["case9"]["index"] = len(front["points"])
+    (tmp_path / "front.json").write_text(json.dumps(front))
+    with pytest.raises(ValueError, match=r"case9.index must be null or the index of a point"):
+        load_designs(tmp_path)
+    front["case9"]["index"] = 0
+    (tmp_path / "front.json").write_text(json.dumps(front))
+    (tmp_path / "case9.json").unlink(missing_ok=True)
+    with pytest.raises(FileNotFoundError, match=r"case9.json: no such design file, though "
+                                                r"front.json picked a Case 9"):
+        load_designs(tmp_path)
+    (tmp_path / "front.json").write_text(good_front)
     (tmp_path / "search.json").write_text('{"schema": "other"}')
     with pytest.raises(ValueError, match="not a design search record"):
         load_designs(tmp_path)

@@ -245,7 +245,8 @@ def test_editing_an_input_makes_its_notebook_out_of_date(tmp_path):
     assert stale("expected/open_loop.csv") == {"open_loop", "sensitivity"}
     assert stale("notebooks/tracking.ipynb") == {"tracking"}
     assert stale("notebooks/design.ipynb") == {"design", "scorecard"}
-    for name in ("case8.json", "case7_constrained.json", "search.json"):  # make design's
+    for name in ("case8.json", "case7_constrained.json", "search.json", "front.json",
+                 "case9.json"):  # make design's
         assert stale(f"designs/{name}") == {"design", "scorecard"}
     assert stale("designs/quick/case8.json") == set()  # the tests' reference only
     assert stale("expected/tracking.csv") == {"tracking", "design", "scorecard"}

@@ -234,12 +234,39 @@ def test_design_search_draws_the_search_and_its_outcomes():
     assert [p.get_width() for p in bx.patches] == [30, 12, 5]
 
 
+def test_design_front_draws_the_front_and_the_named_designs():
+    front = [{"tracking_ratio": 1.0 + 0.1 * i, "worst_gm_db": 4.0 + i, "omega_b_hz": 300.0 - i}
+             for i in range(5)]
+    marked = {"Case 7": {"tracking_ratio": 1.07, "worst_gm_db": 4.4, "omega_b_hz": 306.0},
+              "Case 9": {"tracking_ratio": 1.12, "worst_gm_db": 5.3, "omega_b_hz": 290.0}}
+    fig = figures.design_front(front, marked, bound_gm_db=5.0)
+    ax, zx, bar = fig.axes  # the whole front, the marked designs' region, the colour bar
+    for a in (ax, zx):
+        dots, *named = a.collections
+        np.testing.assert_array_equal(dots.get_offsets(), [[4.0 + i, 1.0 + 0.1 * i]
+                                                           for i in range(5)])
+        assert [tuple(c.get_offsets()[0]) for c in named] == [(4.4, 1.07), (5.3, 1.12)]
+        assert dots.get_clim() == (290.0, 306.0)  # the colours span the named designs too
+        assert [ln.get_xdata()[0] for ln in a.lines if ln.get_linestyle() == ":"] == [5.0]
+        assert a.lines[0].get_ydata()[0] == 1.0  # the best paper case at every frequency
+    assert [t.get_text() for t in zx.texts] == ["Case 7", "Case 9"]
+    lo, hi = zx.get_xlim()  # the region holds every marked design and the line at 1
+    assert lo < 4.4 and hi > 5.3 and zx.get_ylim()[0] < 1.0 < 1.12 < zx.get_ylim()[1]
+    assert bar.get_ylabel() == r"$\omega_b$ [Hz]"
+    with pytest.raises(ValueError, match="front and marked must each hold at least one design"):
+        figures.design_front([], marked)
+    with pytest.raises(ValueError, match=r"marked\['Case 9'\]: a design needs .*; missing "
+                                         "omega_b_hz"):
+        figures.design_front(front, {"Case 9": {"tracking_ratio": 1.0, "worst_gm_db": 5.0}})
+    plt.close(fig)
+
+
 def test_every_figure_function_is_tested():
     tested = {"fig1b_plant", "plant_sensitivity_map", "fig3_cglp_hosidf", "fig4_open_loop",
               "fig5_sensitivity", "fig6_multiple_resets", "resets_scan", "fig7_shaping_filter",
               "fractional_fit", "fig8_shaped_hosidf", "fig10_closed_loop", "fig9_measured",
               "fig10_measured", "fig11_measured", "fig12_tracking", "design_search",
-              "scorecard_figure"}  # tested in test_scorecard.py
+              "design_front", "scorecard_figure"}  # tested in test_scorecard.py
     assert set(figures.__all__) - {"COLORS", "case_style", "lead_style"} == tested
 
 

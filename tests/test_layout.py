@@ -27,7 +27,7 @@ PAPER = "resetlab.paper"
 #: installs none of them, so no core module may load one when it is imported.
 EXTRA_MODULES = ("papermill", "nbformat", "nbconvert", "nbclient", "ipykernel", "IPython",
                  "jupyter_client", "jupyter_core", "dask", "distributed", "latex2mathml",
-                 "jsonschema", "filelock")
+                 "jsonschema", "filelock", "pymoo")
 #: ``[project] dependencies``: what ``pip install resetlab`` installs.
 CORE_DEPENDENCIES = {"numpy", "scipy", "control", "matplotlib", "numba"}
 
@@ -531,6 +531,9 @@ out["stage"] = resetlab.paper.load_stage().to_dict()
 out["math"] = error(lambda: resetlab.paper.report_math.tex_to_html("x"))
 out["nbformat"] = error(lambda: resetlab.paper.report_notebooks.notebook_info(
     pathlib.Path("run.ipynb")))
+import resetlab.paper.pareto
+out["pymoo"] = error(lambda: resetlab.paper.pareto.nsga2(
+    lambda x: ((x[0],), 0.0), [0.0], [1.0], n_objectives=1, pop_size=4, generations=1))
 print(json.dumps(out))
 """
 
@@ -574,3 +577,6 @@ def test_wheel_without_extras_runs_the_library_example(wheel, tmp_path):
     for key in ("math", "nbformat"):
         assert out[key] is not None and "\n" not in out[key], out[key]
         assert "needs the paper extra: pip install 'resetlab[paper]'" in out[key]
+    assert out["pymoo"] is not None and "\n" not in out["pymoo"], out["pymoo"]
+    assert out["pymoo"].startswith("resetlab.paper.pareto.nsga2 runs pymoo's NSGA-II, which "
+                                   "needs the design extra: pip install 'resetlab[design]'")

@@ -218,7 +218,14 @@ PROSE_INPUTS = {
     "tracking": {"at 1-300 Hz": "Table VII: the paper's triangle frequencies",
                  "at 50 and 100 Hz": "Fig. 12: the paper's two frequencies",
                  "(a) 50 Hz and (b) 100 Hz": "Fig. 12: its two panels"},
-    "design": {"at least 10 % above Case 7": "the notebook's own target, expected/design.csv"},
+    "design": {"at least 10 % above Case 7": "the notebook's own target, expected/design.csv",
+               "5-300 Hz": "the tracking objective's band, Table VII's frequencies from 5 Hz "
+                           "(resetlab.paper.pareto.TRACKING_HZ)",
+               "from 5 to 300 Hz": "the same band",
+               "below 1 means": "the tracking ratio's definition (1: the best paper case)",
+               "at least 5 dB": "Case 9's bound on the worst GM, a target of the design "
+                                "(resetlab.paper.pareto.GM_WORST_MIN_DB)",
+               "at least 30 designs": "the front's target, expected/design.csv"},
 }
 
 

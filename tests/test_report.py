@@ -267,9 +267,10 @@ def _cards(build: Path) -> dict[str, dict[str, tuple[float, str]]]:
 
 @pytest.mark.notebook
 def test_the_scorecard_section_reads_right(report, browser, build):
-    """Beyond the paper, after its sections: the cards of Cases 1-7 and the controller in
-    tables with the units in the column names, the figure loaded, the scorecard notebook's
-    targets with their verdicts, and its rendered notebook linked."""
+    """Beyond the paper, after its sections: the cards of Cases 1-7 and the controllers (Cases
+    8 and 9) in tables with the units in the column names, the scorecard's figure and the
+    design front loaded, the scorecard notebook's targets with their verdicts, and the
+    rendered notebooks linked."""
     _screen(browser)
     browser.get((report / "index.html").resolve().as_uri())
     sections = browser.execute_script(
@@ -281,7 +282,7 @@ def test_the_scorecard_section_reads_right(report, browser, build):
     assert "Beyond the paper" in heading and "controller benchmark" in heading
     cards = _cards(build)
     names = list(cards)
-    assert names[:7] == [f"Case {k}" for k in range(1, 8)] and len(names) == 8
+    assert names == [f"Case {k}" for k in range(1, 10)]
     tables = browser.execute_script("""
 return Array.from(document.querySelectorAll('#beyond-the-paper table.scorecard')).map(t => ({
   header: Array.from(t.querySelectorAll('thead th')).map(h => h.textContent),
@@ -290,20 +291,20 @@ return Array.from(document.querySelectorAll('#beyond-the-paper table.scorecard')
     Array.from(r.querySelectorAll('td')).map(d => d.textContent)])}));
 """)
     assert len(tables) >= 5
-    for t in tables:  # every table: Cases 1-7, then the controller, shaded
+    for t in tables:  # every table: Cases 1-7, then the controllers, shaded
         assert [r[0] for r in t["rows"]] == names
-        assert [r[1] for r in t["rows"]] == [False] * 7 + [True]
+        assert [r[1] for r in t["rows"]] == [False] * 7 + [True, True]
     margins = tables[0]
     assert margins["header"] == ["controller", "ωb (Hz)", "PM (deg)", "GM (dB)", "ωc (Hz)"]
     shown = {r[0]: r[2] for r in margins["rows"]}
     for name in names:  # the cards' values, as the scorecard's table prints them
         assert shown[name][0] == f"{cards[name]['omega_b'][0]:.1f}"
         assert shown[name][2] == f"{cards[name]['gm'][0]:.2f}"
-    # the figure, loaded from the report's figures/
+    # the figures, loaded from the report's figures/
     img = browser.execute_script("""
-const i = document.querySelector('#beyond-the-paper figure img');
-return [i.getAttribute('src'), i.complete && i.naturalWidth > 0];""")
-    assert img == ["figures/scorecard_cards.png", True]
+return Array.from(document.querySelectorAll('#beyond-the-paper figure img')).map(i =>
+  [i.getAttribute('src'), i.complete && i.naturalWidth > 0]);""")
+    assert img == [["figures/scorecard_cards.png", True], ["figures/design_front.png", True]]
     # the targets: Case 8's rows, every row's verdict, kind-coloured
     targets = browser.execute_script("""
 return Array.from(document.querySelectorAll('#beyond-the-paper [data-comparison]')).map(e =>

@@ -538,3 +538,28 @@ def test_the_targets_of_expected_are_the_rows_the_functions_write(tmp_path, card
     expected = load_expected("scorecard")
     assert {e.key: e.unit for e in expected} == {r.key: r.unit for r in rows}
     assert all(e.source.startswith("default spec only") for e in expected)
+
+
+@pytest.mark.parametrize("k", [1, 7])
+def test_the_design_objectives_of_a_paper_case_are_its_card_s(cards_quick, loops, k):
+    """resetlab.paper.pareto measures what the scorecard measures: a paper case's objectives
+    (the 3 x 3 x 3 grid, the quick card's) are its card's omega_b, worst GM and PM over the
+    plant grid and Table VII errors from 5 Hz, and its tracking ratio is its worst RMS over
+    the best paper case's (each card's own Table VII against the seven cards')."""
+    from resetlab.paper.pareto import TRACKING_HZ, objectives, paper_tracking
+
+    card = cards_quick[k][0]
+    o = objectives(loops[k], grid_points=3)
+    assert (o.n_plants, o.n_unstable) == (card.robustness.n_plants, card.robustness.n_unstable)
+    assert o.worst_gm_db == card.robustness.worst("gm_db")[0]
+    assert o.worst_pm_deg == card.robustness.worst("pm_deg")[0]
+    assert o.omega_b_hz == card.omega_b_hz
+    first = len(TABLE_VII_HZ) - len(TRACKING_HZ)
+    assert o.rms_um == tuple(card.rms_um[first:])
+    ref = paper_tracking()
+    assert_allclose(ref[k - 1], card.rms_um[first:], **EXACT)
+    assert o.tracking_ratio == pytest.approx(max(np.array(card.rms_um[first:]) / ref.min(axis=0)),
+                                             rel=1e-12)
+    assert o.tracking_ratio >= 1.0  # a paper case cannot beat the best paper case everywhere
+    if k == 1:
+        assert o.case1_ratio == 1.0

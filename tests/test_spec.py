@@ -523,8 +523,8 @@ def test_the_schema_validates_the_committed_designs():
         if path in controllers:
             STANDARD.validate(data)
             assert sp.load_spec(path).name == data["name"]
-        else:  # the search's record, another format (resetlab.design-search/1)
-            assert data["schema"].startswith("resetlab.design-search/")
+        else:  # the searches' records, other formats (resetlab.design-search/1, -front/1)
+            assert data["schema"] in ("resetlab.design-search/1", "resetlab.design-front/1")
             assert not STANDARD.is_valid(data)
 
 

@@ -137,6 +137,39 @@ def test_a_design_search_generation_is_the_same_on_the_cluster(client):
     assert serial[0].feasible  # Case 7 itself: simulated on the workers too
 
 
+def zdt1(x):
+    """ZDT1, the multi-objective search's known-front problem (module level: the workers
+    import it)."""
+    g = 1.0 + 9.0 * np.mean(x[1:])
+    return (float(x[0]), float(g * (1.0 - np.sqrt(x[0] / g)))), 0.0
+
+
+def test_the_multi_objective_search_is_the_same_on_one_worker_and_on_two(client):
+    """NSGA-II (resetlab.paper.pareto.nsga2) run serially and with its generations spread over
+    the two worker processes: the same points, objectives and violations, bit for bit; and the
+    front search's objective (pickled with its plant, grids and reference errors) evaluates
+    Case 7 and random points on the workers to the serial results."""
+    from resetlab.paper import load_stage
+    from resetlab.paper.design_space import case7_parameters
+    from resetlab.paper.pareto import BUDGETS, _coordinates, _FrontObjective, nsga2, paper_tracking
+
+    def spread(function, items):
+        return sweep(function, items, client=client, progress=False)
+
+    kw = dict(n_objectives=2, pop_size=12, generations=6, seed=4)
+    one = nsga2(zdt1, [0.0] * 4, [1.0] * 4, **kw)
+    two = nsga2(zdt1, [0.0] * 4, [1.0] * 4, map=spread, **kw)
+    for a, b in zip(one[:3], two[:3], strict=True):
+        assert np.array_equal(a, b)
+    objective = _FrontObjective(load_stage(), BUDGETS["quick"], paper_tracking())
+    rng = np.random.default_rng(2)
+    x7 = _coordinates(case7_parameters(), 0.99)
+    xs = [x7] + [x7 + rng.normal(0.0, 0.05, x7.size) for _ in range(3)]
+    serial = [objective(x) for x in xs]
+    assert [r[:2] for r in spread(objective, xs)] == [r[:2] for r in serial]
+    assert serial[0][1] == 0.0  # Case 7 itself is feasible, its objectives computed remotely
+
+
 @pytest.mark.cluster
 @pytest.mark.parametrize("processes", [False, None])
 def test_the_same_results_on_a_local_cluster_the_call_starts(processes, plants):

@@ -39,6 +39,7 @@ from .stage import load_stage
 __all__ = [
     "F_H_MAX_HZ",
     "SEARCH_SPACE",
+    "OPTIONAL_SPACE",
     "PARAMETER_NAMES",
     "NOTCH_1_PARAMETERS",
     "Infeasible",
@@ -71,6 +72,11 @@ SEARCH_SPACE: dict[str, tuple[float, float, str]] = {
     "Q_11": (1.0571 / 1.3, 1.0571 * 1.3, "log"),
     "Q_12": (0.7 / 1.3, 0.7 * 1.3, "log"),
 }
+#: Parameters a search may add to :data:`SEARCH_SPACE` (the multi-objective design of
+#: :mod:`resetlab.paper.pareto` does; the single-objective one of Case 8 does not): the
+#: tracking controller's integrator corner ``f_i_hz`` [Hz]. Absent, it is Case 7's (Table V:
+#: 15 Hz).
+OPTIONAL_SPACE: dict[str, tuple[float, float, str]] = {"f_i_hz": (8.0, 40.0, "log")}
 #: The searched parameters' names, in the search vector's order.
 PARAMETER_NAMES: tuple[str, ...] = tuple(SEARCH_SPACE)
 #: The first notch's parameters (the freedom of the paper's tuning).
@@ -97,7 +103,9 @@ class Infeasible(Exception):
 
 
 def check_parameters(parameters: object) -> dict[str, float]:
-    """The searched parameters, checked: every name of :data:`SEARCH_SPACE`, finite numbers.
+    """The searched parameters, checked: the names of the search spaces, finite numbers.
+
+    Every name of :data:`SEARCH_SPACE` is needed; those of :data:`OPTIONAL_SPACE` may be given.
 
     Parameters
     ----------
@@ -107,7 +115,7 @@ def check_parameters(parameters: object) -> dict[str, float]:
     Returns
     -------
     dict
-        ``name -> float``, in :data:`PARAMETER_NAMES`' order.
+        ``name -> float``, in :data:`PARAMETER_NAMES`' order, then the optional ones given.
 
     Raises
     ------
@@ -121,19 +129,19 @@ def check_parameters(parameters: object) -> dict[str, float]:
         raise TypeError(f"parameters must be a dict with the keys of SEARCH_SPACE; got "
                         f"{describe(parameters)}")
     missing = [n for n in PARAMETER_NAMES if n not in parameters]
-    extra = [n for n in parameters if n not in SEARCH_SPACE]
+    extra = [n for n in parameters if n not in SEARCH_SPACE and n not in OPTIONAL_SPACE]
     if missing or extra:
-        raise ValueError(f"parameters must have exactly the keys of SEARCH_SPACE; missing "
-                         f"{missing}, unknown {extra}")
+        raise ValueError(f"parameters must have exactly the keys of SEARCH_SPACE (and any of "
+                         f"OPTIONAL_SPACE); missing {missing}, unknown {extra}")
     out = {}
-    for n in PARAMETER_NAMES:
+    for n in (*PARAMETER_NAMES, *(n for n in OPTIONAL_SPACE if n in parameters)):
         v = parameters[n]
         if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v):
             raise ValueError(f"parameters[{n!r}] must be a finite real number; got "
                              f"{describe(v)}")
         out[n] = float(v)
-    for n in ("f_c_hz", "f_l_ratio", "f_L_hz", "Q", "f_N1_hz", "Q_11", "Q_12"):
-        if out[n] <= 0:
+    for n in ("f_c_hz", "f_l_ratio", "f_L_hz", "Q", "f_N1_hz", "Q_11", "Q_12", "f_i_hz"):
+        if n in out and out[n] <= 0:
             raise ValueError(f"parameters[{n!r}] must be > 0; got {out[n]!r}")
     if out["f_H_ratio"] <= 1.0:
         raise ValueError(f"parameters['f_H_ratio'] (f_H/f_L) must be > 1; got "
@@ -188,8 +196,11 @@ def _case7() -> ControllerSpec:
 
 
 def _tracking(p: dict[str, float], k_p: float) -> TrackingBlock:
-    """Case 7's tracking controller with the gain and first notch of ``p``."""
+    """Case 7's tracking controller with the gain, first notch (and integrator corner, where
+    given) of ``p``."""
     t = replace(_case7().tracking, k_p=float(k_p))
+    if "f_i_hz" in p:
+        t = replace(t, f_i_hz=p["f_i_hz"])
     return t.with_notch(0, f_hz=p["f_N1_hz"], q_num=p["Q_11"], q_den=p["Q_12"])
 
 
@@ -329,8 +340,9 @@ def design_spec(parameters: Mapping[str, float], k_p: float, name: str,
     (:func:`resetlab.paper.paper_spec`) with the CgLp by phase lead (``phase_lead_deg`` at
     ``f_c_hz``, ``f_l_hz = f_l_ratio f_c_hz``, ``gamma``), the paper's shaping filter
     (``f_H_hz = f_H_ratio f_L_hz``, second-order fit), and ``k_p`` and the first notch of
-    ``parameters`` in its tracking controller; its NRC, integrator, second notch and
-    low-pass are Case 7's. Every loop of the search is such a controller's ``loop``.
+    ``parameters`` in its tracking controller (and its integrator corner ``f_i_hz`` where
+    given, :data:`OPTIONAL_SPACE`); its NRC, second notch and low-pass (and integrator,
+    without ``f_i_hz``) are Case 7's. Every loop of the search is such a controller's ``loop``.
 
     Parameters
     ----------

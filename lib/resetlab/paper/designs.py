@@ -12,9 +12,15 @@ controller files, as a designed input:
   constraints (the like-for-like baseline of Case 8), a controller file too;
 - ``search.json``: what the search did and found (schema :data:`SEARCH_SCHEMA`): its budget
   and seed, the evaluations by outcome, the winner's searched parameters and gains, what
-  binds, the runner-ups. No timing: the file depends on the seed and the code alone.
+  binds, the runner-ups. No timing: the file depends on the seed and the code alone;
+- ``front.json``: the multi-objective search of :mod:`resetlab.paper.pareto` (schema
+  :data:`FRONT_SCHEMA`): its budget and seed, the evaluations by outcome, every design of
+  the front with its objectives, and how Case 9 was picked;
+- ``case9.json``: Case 9, the front's best-tracking design with Case 7's worst GM over the
+  plant grid (and at least 5 dB), confirmed in the virtual experiment (a controller file; not
+  written when no design was confirmed, which ``front.json`` then says).
 
-The ``quick`` budget writes the same three files into ``designs/quick/`` in seconds; the
+The ``quick`` budget writes the same files into ``designs/quick/`` in seconds; the
 tests rebuild those and compare them byte for byte (the full search is too long for a test).
 The ``design`` notebook reads the files (:func:`load_designs`), checks Case 8's constraints
 again by routes the search does not use and confirms it in the virtual experiment.
@@ -39,19 +45,23 @@ from .._validate import describe
 from ..sweep import executor
 from .autodesign import BUDGETS, AutoDesign, case7_constrained, design_case8
 from .design_space import SEARCH_SPACE, design_spec
+from .pareto import Case9, Front, design_front, pick_case9
 from .results import find_root
 from .spec import ControllerSpec, load_spec, spec_to_json
 
-__all__ = ["SEARCH_SCHEMA", "SEED", "CONFIRM", "FILES", "Designs", "designs_dir", "write_designs",
-           "load_designs", "search_record", "main"]
+__all__ = ["SEARCH_SCHEMA", "FRONT_SCHEMA", "SEED", "CONFIRM", "FILES", "Designs",
+           "designs_dir", "write_designs", "load_designs", "search_record", "front_record",
+           "main"]
 
 #: The schema name of ``search.json``.
 SEARCH_SCHEMA = "resetlab.design-search/1"
 #: The committed designs' seed and confirmation (``make design``).
 SEED = 0
 CONFIRM = "margins"
-#: The files of a design folder.
-FILES = ("case8.json", "case7_constrained.json", "search.json")
+#: The schema name of ``front.json``.
+FRONT_SCHEMA = "resetlab.design-front/1"
+#: The files of a design folder (``case9.json`` only where a Case 9 was confirmed).
+FILES = ("case8.json", "case7_constrained.json", "search.json", "front.json", "case9.json")
 
 
 def designs_dir(budget: str = "full", root: Path | str | None = None) -> Path:
@@ -134,6 +144,33 @@ def search_record(design: AutoDesign, constrained: tuple[dict, float], seed: int
     })
 
 
+def front_record(front: Front, case9: Case9) -> dict:
+    """``front.json``'s contents (no timing).
+
+    Parameters
+    ----------
+    front : Front
+        :func:`~resetlab.paper.pareto.design_front`'s result.
+    case9 : Case9
+        :func:`~resetlab.paper.pareto.pick_case9`'s result.
+
+    Returns
+    -------
+    dict
+    """
+    sim = case9.simulation
+    picked = case9.index
+    return _plain({**front.to_dict(), "schema": FRONT_SCHEMA, "case9": {
+        "index": picked, "bound_gm_db": case9.bound_gm_db, "bound_pm_deg": case9.bound_pm_deg,
+        "case7_worst_pm_deg": case9.case7_worst_pm_deg,
+        "eligible": case9.eligible, "tried": list(case9.tried),
+        "measured": None if sim is None else {
+            "omega_b_hz": sim.omega_b_hz, "pm_deg": sim.pm_deg, "gm_db": sim.gm_db,
+            "s_peak_db": sim.s_peak_db, "resets_max": sim.resets_max},
+        "design": None if case9.point is None else case9.point.to_dict(),
+        "file": FILES[4] if picked is not None else None}})
+
+
 def _constrained_spec(parameters: dict, k_p: float) -> ControllerSpec:
     """Case 7's constrained baseline as a controller file's contents."""
     return design_spec(parameters, k_p, name="Case 7 (constrained)", description=(
@@ -168,10 +205,18 @@ def write_designs(out: Path | str, *, budget: str = "full", seed: int = SEED,
     out = Path(out)
     design = design_case8(plant, budget=budget, seed=seed, map=map, confirm=CONFIRM)
     constrained = case7_constrained(plant, budget=budget, map=map)
+    front = design_front(plant, budget=budget, seed=seed, map=map,
+                         start=[(design.parameters, design.k_p), constrained])
+    case9 = pick_case9(front, plant)
     texts = {FILES[0]: spec_to_json(design.controller),
              FILES[1]: spec_to_json(_constrained_spec(*constrained)),
              FILES[2]: json.dumps(search_record(design, constrained, seed, CONFIRM), indent=2,
-                                  allow_nan=False) + "\n"}
+                                  allow_nan=False) + "\n",
+             FILES[3]: json.dumps(front_record(front, case9), indent=2, allow_nan=False) + "\n"}
+    if case9.point is not None:
+        texts[FILES[4]] = spec_to_json(case9.controller())
+    elif (out / FILES[4]).exists():
+        (out / FILES[4]).unlink()  # a Case 9 of an earlier run: no longer this search's
     out.mkdir(parents=True, exist_ok=True)
     paths = []
     for name, text in texts.items():
@@ -194,12 +239,23 @@ class Designs:
         Case 7 retuned under the same constraints.
     search : dict
         ``search.json`` (schema :data:`SEARCH_SCHEMA`).
+    front : dict
+        ``front.json`` (schema :data:`FRONT_SCHEMA`).
+    case9 : ControllerSpec or None
+        Case 9's controller file (None where the search confirmed no Case 9).
     """
 
     folder: Path
     case8: ControllerSpec
     case7_constrained: ControllerSpec
     search: dict
+    front: dict
+    case9: ControllerSpec | None
+
+    @property
+    def case9_path(self) -> Path | None:
+        """Case 9's controller file (None without a Case 9)."""
+        return None if self.case9 is None else self.folder / FILES[4]
 
     @property
     def case8_path(self) -> Path:
@@ -213,12 +269,22 @@ class Designs:
         return dict(c["parameters"]), float(c["k_p"])
 
 
-def _check_search(data: object, path: Path) -> dict:
-    if not isinstance(data, dict) or data.get("schema") != SEARCH_SCHEMA:
-        raise ValueError(f"{path}: not a design search record (schema {SEARCH_SCHEMA!r})")
-    for key in ("budget", "seed", "confirm", "evaluations", "case8", "case7_constrained"):
+def _check_record(data: object, path: Path, schema: str, what: str,
+                  keys: tuple[str, ...]) -> dict:
+    """``data`` of schema ``schema`` with every field of ``keys``, or a ValueError naming
+    ``path`` and what is wrong."""
+    if not isinstance(data, dict) or data.get("schema") != schema:
+        raise ValueError(f"{path}: not a {what} (schema {schema!r})")
+    for key in keys:
         if key not in data:
             raise ValueError(f"{path}: the field {key!r} is missing")
+    return data
+
+
+def _check_search(data: object, path: Path) -> dict:
+    data = _check_record(data, path, SEARCH_SCHEMA, "design search record",
+                         ("budget", "seed", "confirm", "evaluations", "case8",
+                          "case7_constrained"))
     for name in ("case8", "case7_constrained"):
         params = data[name].get("parameters") if isinstance(data[name], dict) else None
         if not isinstance(params, dict) or set(params) != set(SEARCH_SPACE):
@@ -251,17 +317,36 @@ def load_designs(folder: Path | str | None = None) -> Designs:
         :func:`~resetlab.paper.spec.load_spec`.
     """
     folder = designs_dir() if folder is None else Path(folder)
-    for name in FILES:
+    for name in FILES[:4]:
         if not (folder / name).is_file():
             raise FileNotFoundError(f"{folder / name}: no such design file; `make design` "
                                     "writes it")
-    path = folder / FILES[2]
+    search = _check_search(_read_json(folder / FILES[2]), folder / FILES[2])
+    front = _check_front(_read_json(folder / FILES[3]), folder / FILES[3])
+    picked = front["case9"]["index"] is not None
+    if picked and not (folder / FILES[4]).is_file():
+        raise FileNotFoundError(f"{folder / FILES[4]}: no such design file, though "
+                                f"{FILES[3]} picked a Case 9; `make design` writes it")
+    return Designs(folder, load_spec(folder / FILES[0]), load_spec(folder / FILES[1]),
+                   search, front, load_spec(folder / FILES[4]) if picked else None)
+
+
+def _read_json(path: Path) -> object:
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
+        return json.loads(path.read_text(encoding="utf-8"))
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise ValueError(f"{path}: not a JSON file: {exc}") from None
-    return Designs(folder, load_spec(folder / FILES[0]), load_spec(folder / FILES[1]),
-                   _check_search(data, path))
+
+
+def _check_front(data: object, path: Path) -> dict:
+    data = _check_record(data, path, FRONT_SCHEMA, "design front record",
+                         ("budget", "seed", "objectives", "grid_points", "points", "case9"))
+    index = data["case9"].get("index") if isinstance(data["case9"], dict) else "missing"
+    if index is not None and (isinstance(index, bool) or not isinstance(index, int)
+                              or not 0 <= index < len(data["points"])):
+        raise ValueError(f"{path}: case9.index must be null or the index of a point of the "
+                         f"front (0..{len(data['points']) - 1}); got {describe(index)}")
+    return data
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -308,8 +393,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         design, paths = write_designs(out, budget=args.budget, seed=args.seed, map=run)
     h = design.history
     where_text = args.scheduler or (f"{args.workers} workers" if args.workers > 1 else "serially")
+    front = json.loads((out / FILES[3]).read_text(encoding="utf-8"))
     print(f"{h.evaluations} evaluations ({h.evaluations / h.time_s:.0f} per second, "
-          f"{where_text}); Case 8: omega_b {design.omega_b_hz:.1f} Hz; "
+          f"{where_text}); Case 8: omega_b {design.omega_b_hz:.1f} Hz; front: "
+          f"{front['evaluations']} evaluations, {len(front['points'])} designs, Case 9 "
+          f"{'confirmed' if front['case9']['index'] is not None else 'not found'}; "
           f"{time.perf_counter() - t0:.1f} s in all")
     for path in paths:
         print(f"wrote {os.path.relpath(path)}")

@@ -53,6 +53,7 @@ __all__ = [
     "COLORS",
     "scorecard_figure",
     "design_search",
+    "design_front",
     "case_style",
     "lead_style",
     "fig1b_plant",
@@ -1031,3 +1032,100 @@ def _rms_panel(ax, cards: dict, styles: list) -> None:
     ax.set_ylim(lo - (hi - lo) * share / (1 - share), hi)
     ax.legend(fontsize="x-small", ncol=ncol, loc="lower left", columnspacing=0.8,
               handlelength=1.5, borderaxespad=0.3)
+
+
+def design_front(front: Sequence[Mapping[str, float]], marked: Mapping[str, Mapping[str, float]],
+                 *, bound_gm_db: float | None = None) -> Figure:
+    """The trade-off of the multi-objective design: tracking error against worst-case GM.
+
+    Each design of the front is a dot at its worst GM over the plant grid (x) and its
+    tracking ratio (y: the worst, over Table VII's 5-300 Hz, of its RMS error over the best
+    paper case's), coloured by its omega_b; the designs of ``marked`` (the paper's cases,
+    circles in their colours, and the named designs, other markers with a black edge) are
+    drawn over them and labelled. Below 1 on the y axis a design tracks better than every
+    paper case at every one of those frequencies. The left panel shows the whole front, the
+    right one the region of the marked designs (framed on the left).
+
+    Parameters
+    ----------
+    front : sequence of mapping
+        The front's designs, each with ``tracking_ratio``, ``worst_gm_db`` and
+        ``omega_b_hz`` (``front.json``'s points).
+    marked : mapping of str to mapping
+        Named designs with the same keys, e.g. ``{"Case 7": {...}, "Case 9": {...}}``;
+        a paper case's name ("Case 1" ... "Case 7") takes its colour.
+    bound_gm_db : float, optional
+        The worst GM a named design had to reach, drawn as a vertical line [dB].
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        If ``front`` or ``marked`` is empty or a design lacks one of the three keys.
+    """
+    keys = ("tracking_ratio", "worst_gm_db", "omega_b_hz")
+    if not front or not marked:
+        raise ValueError("front and marked must each hold at least one design")
+    for where, d in [("front", p) for p in front] + [(f"marked[{n!r}]", d)
+                                                      for n, d in marked.items()]:
+        missing = [k for k in keys if k not in d]
+        if missing:
+            raise ValueError(f"{where}: a design needs {', '.join(keys)}; missing "
+                             f"{', '.join(missing)}")
+    gm = np.array([p["worst_gm_db"] for p in front])
+    tr = np.array([p["tracking_ratio"] for p in front])
+    wb = np.array([p["omega_b_hz"] for p in front])
+    m_gm = np.array([d["worst_gm_db"] for d in marked.values()])
+    m_tr = np.array([d["tracking_ratio"] for d in marked.values()])
+    m_wb = np.array([d["omega_b_hz"] for d in marked.values()])
+    lo, hi = float(min(wb.min(), m_wb.min())), float(max(wb.max(), m_wb.max()))
+    colour = {"cmap": "viridis", "vmin": lo, "vmax": hi}
+    box_x = (float(m_gm.min()) - 0.6, float(m_gm.max()) + 0.9)
+    box_y = (float(min(m_tr.min(), 1.0)) - 0.03, float(m_tr.max()) + 0.08)
+    fig, (ax, zx) = plt.subplots(1, 2, figsize=(12.0, 4.8),
+                                 gridspec_kw={"width_ratios": (1.0, 1.25)})
+    others = iter(("D", "*", "P", "X", "s"))
+    styles = {}
+    for name in marked:
+        digits = name.lower().removeprefix("case").strip()
+        if digits.isdigit() and 1 <= int(digits) <= 7:
+            styles[name] = {"marker": "o", "edgecolors": [case_style(int(digits))["color"]],
+                            "s": 60}
+        else:
+            mk = next(others, "D")
+            styles[name] = {"marker": mk, "edgecolors": ["k"], "s": 150 if mk == "*" else 75}
+    for a in (ax, zx):
+        dots = a.scatter(gm, tr, c=wb, s=14 if a is ax else 22, alpha=0.85, edgecolors="none",
+                         label=f"front ({len(front)} designs)", **colour)
+        for d, st in zip(marked.values(), styles.values(), strict=True):
+            a.scatter([d["worst_gm_db"]], [d["tracking_ratio"]], c=[d["omega_b_hz"]],
+                      linewidths=1.6, zorder=3, **st, **colour)
+        a.axhline(1.0, color=COLORS["gray"], ls="--", lw=1.0,
+                  label="the best paper case at every frequency")
+        if bound_gm_db is not None:
+            a.axvline(bound_gm_db, color=COLORS["maroon"], ls=":", lw=1.2,
+                      label=f"Case 9's bound on the worst GM ({bound_gm_db:.2f} dB)")
+        a.set_xlabel("worst GM over the plant grid [dB]")
+        a.grid(alpha=0.3)
+    ax.set_ylabel("worst RMS error / best paper case's, 5-300 Hz")
+    ax.add_patch(plt.Rectangle((box_x[0], box_y[0]), box_x[1] - box_x[0], box_y[1] - box_y[0],
+                               fill=False, ec="k", lw=0.8))
+    ax.set_title("the front", fontsize="medium")
+    ax.legend(fontsize="small", loc="upper left")
+    zx.set_xlim(*box_x)
+    zx.set_ylim(*box_y)
+    zx.set_title("the marked designs (the frame on the left)", fontsize="medium")
+    placed: list[tuple[float, float]] = []
+    for name, d in marked.items():  # labels nudged apart where designs sit close together
+        x, y = d["worst_gm_db"], d["tracking_ratio"]
+        near = sum(abs(x - px) < 0.25 * (box_x[1] - box_x[0]) / 3
+                   and abs(y - py) < 0.05 * (box_y[1] - box_y[0]) * 3 for px, py in placed)
+        placed.append((x, y))
+        zx.annotate(name, (x, y), textcoords="offset points", xytext=(8, 5 - 11 * near),
+                    fontsize="small", color=styles[name]["edgecolors"][0])
+    fig.colorbar(dots, ax=zx, label=r"$\omega_b$ [Hz]", pad=0.02)
+    fig.tight_layout()
+    return fig

@@ -35,6 +35,8 @@ __all__ = ["CARDS_HEADER", "read_cards", "score_tables", "score_common", "beyond
 
 #: The columns of a cards CSV (:func:`resetlab.paper.scorecard.write_scorecards_csv`).
 CARDS_HEADER = ("controller", "quantity", "value", "unit", "note")
+#: The paper's cases' cards (the others are the controllers scored beside them).
+_PAPER_CASES = frozenset(f"Case {k}" for k in range(1, 8))
 #: Cards quantities the tables state once instead (the same for every controller).
 _SCORE_COMMON = ("triangle_amplitude", "noise_std", "hysteresis_width_ratio")
 
@@ -115,14 +117,15 @@ def score_tables(cards: Mapping[str, Mapping[str, tuple[float, str, str]]]
     Parameters
     ----------
     cards : mapping
-        :func:`read_cards`' ``{controller: {quantity: (value, unit, note)}}``; the last
-        controller is the one scored (its rows are marked).
+        :func:`read_cards`' ``{controller: {quantity: (value, unit, note)}}``; the
+        controllers that are not the paper's Cases 1-7 are those scored (their rows are
+        marked).
 
     Returns
     -------
     list of dict
         One per table: ``title``, ``what``, ``header`` (the columns' labels with their units),
-        ``rows`` (``name``, ``controller``: whether it is the last, and ``cells``: each its
+        ``rows`` (``name``, ``controller``: whether it is one scored, and ``cells``: each its
         ``text`` and ``note``) and ``anchor``.
     """
     names = list(cards)
@@ -143,9 +146,9 @@ def score_tables(cards: Mapping[str, Mapping[str, tuple[float, str, str]]]
         if not g.columns:
             continue
         header = [c.label + _unit_label(units[c.quantities[0]]) for c in g.columns]
-        rows = [{"name": n, "controller": i == len(names) - 1,
+        rows = [{"name": n, "controller": n not in _PAPER_CASES,
                  "cells": [_score_cell(cards, n, c) for c in g.columns]}
-                for i, n in enumerate(names)]
+                for n in names]
         tables.append({"title": g.title, "what": g.what, "header": header, "rows": rows,
                        "anchor": "score-" + slug(g.title)})
     return tables
@@ -208,17 +211,19 @@ def beyond_view(build: Path, expected: Path, beyond: Mapping[str, Any], root: st
     Returns
     -------
     dict
-        ``anchor``, ``title``, ``controller`` (the scored one's name), ``spec`` and ``quick``
+        ``anchor``, ``title``, ``controller`` (the scored one's name), ``others`` (the
+        controllers scored after it: Case 9 by default), ``spec`` and ``quick``
         (what the notebook scored, and whether in a quick run), ``tables``
         (:func:`score_tables`, each with ``after``: :func:`score_common` under Table VII),
-        ``figure`` and ``figure_art`` (its anchor and label), ``rest`` (the targets by
+        ``figure`` and ``figure_art`` (its anchor and label), ``front`` and ``front_art``
+        (the design notebook's front, likewise), ``rest`` (the targets by
         artefact: ``caption`` and ``cells``), ``counts``, ``summary``, ``failures`` and
         ``notebooks`` (the stems rendered).
 
     Raises
     ------
     OSError
-        If ``scorecard.csv`` or the figure cannot be read.
+        If ``scorecard.csv`` or a figure cannot be read.
     KeyError
         If a row's key is not in ``scorecard.csv``.
     ValueError
@@ -239,11 +244,14 @@ def beyond_view(build: Path, expected: Path, beyond: Mapping[str, Any], root: st
     tables = score_tables(cards)
     for t in tables:  # the calibration every card shares, said once under Table VII
         t["after"] = score_common(cards) if t["title"].startswith("Table VII") else ""
-    return {"anchor": BEYOND.anchor, "title": BEYOND.title, "controller": list(cards)[-1],
+    return {"anchor": BEYOND.anchor, "title": BEYOND.title, "controller": list(cards)[7],
+            "others": list(cards)[8:],
             "spec": _beyond_spec(info), "quick": bool(info.get("quick")),
             "tables": tables,
             "figure": figure_view(BEYOND.figure, build, [SCORECARD]),
             "figure_art": {"anchor": BEYOND.figure_anchor, "label": BEYOND.figure_label},
+            "front": figure_view(BEYOND.front, build, list(BEYOND_STEMS)),
+            "front_art": {"anchor": BEYOND.front_anchor, "label": BEYOND.front_label},
             "rest": [{"caption": BEYOND.captions.get(a, a), "cells": cs}
                      for a, cs in rest.items()],
             "counts": counts(cells), "summary": Summary.of(beyond["comparisons"][SCORECARD]),

@@ -263,6 +263,10 @@ class Beyond:
         The scorecard's figure.
     figure_anchor, figure_label : str
         The id prefix and the label its ``<figure>`` takes.
+    front : FigureFile
+        The multi-objective design's front (the design notebook's figure).
+    front_anchor, front_label : str
+        Its id prefix and label.
     captions : mapping of str to str
         The captions of the scorecard's target rows that no grid holds, by artefact.
     """
@@ -272,6 +276,9 @@ class Beyond:
     figure: FigureFile
     figure_anchor: str
     figure_label: str
+    front: FigureFile
+    front_anchor: str
+    front_label: str
     captions: Mapping[str, str] = field(default_factory=dict)
 
 
@@ -367,7 +374,8 @@ def _structure(data: Mapping[str, Any]) -> Structure:
                    for g in data["score_group"])
     b = data["beyond"]
     beyond = Beyond(_text(b, "anchor"), _text(b, "title"), _figure(b["figure"]),
-                    _text(b, "figure_anchor"), _text(b, "figure_label"),
+                    _text(b, "figure_anchor"), _text(b, "figure_label"), _figure(b["front"]),
+                    _text(b, "front_anchor"), _text(b, "front_label"),
                     {k: _text(b["captions"], k) for k in b.get("captions", {})})
     return Structure(sections, tuple(artefacts), groups, beyond)
 

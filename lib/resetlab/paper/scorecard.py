@@ -103,6 +103,7 @@ __all__ = [
     "Robustness",
     "Scorecard",
     "score",
+    "robustness",
     "tracking_stage",
     "scorecard_table",
     "write_scorecards_csv",
@@ -623,9 +624,10 @@ def _variant_plants(plant, robustness, quick: bool) -> tuple[list | None, list |
                     f"got {describe(robustness)}")
 
 
-def _score_variant(plant, *, loop: ResetLoop, omega_resets: NDArray) -> VariantScore:
+def _score_variant(plant, *, loop: ResetLoop, omega_resets: NDArray | None) -> VariantScore:
     """The robustness measures of the controller of ``loop`` around ``plant`` (picklable:
-    module level, used through :func:`functools.partial`)."""
+    module level, used through :func:`functools.partial`); without ``omega_resets`` no
+    resets are predicted (``max_predicted_resets`` nan)."""
     varied = _rebuild(loop, plant)
     try:
         varied.check_stable()
@@ -635,12 +637,75 @@ def _score_variant(plant, *, loop: ResetLoop, omega_resets: NDArray) -> VariantS
         m = margins(varied)
     except ValueError as exc:  # e.g. no 0 dB crossing on the grid
         return VariantScore(True, math.nan, math.nan, math.nan, math.nan, str(exc))
-    resets = varied.pseudo_sensitivity(omega_resets, N_HARMONICS).resets_per_period
+    resets = (math.nan if omega_resets is None else
+              float(varied.pseudo_sensitivity(omega_resets, N_HARMONICS).resets_per_period.max()))
     return VariantScore(True, float(rad_to_hz(m.omega_b)), float(rad_to_deg(m.phase_margin)),
-                        float(mag_to_db(m.gain_margin)), float(resets.max()))
+                        float(mag_to_db(m.gain_margin)), resets)
 
 
-def _robustness(loop: ResetLoop, plants: list, scales: list, omega_resets: NDArray,
+def robustness(loop: ResetLoop, points: int = GRID_POINTS[0], *,
+               omega_resets: NDArray | None = None,
+               map: Callable = builtins.map) -> Robustness:  # noqa: A002
+    """The controller of ``loop`` kept fixed, its plant varied: the scorecard's robustness.
+
+    The plant grid of the module docstring (first flexible resonance +-10 %, delay +-20 %,
+    gain +-20 %, ``points`` per parameter) around ``loop.plant``; each variant's base-linear
+    stability, its omega_b, PM and GM (:func:`~resetlab.paper.measures.margins`), and, on
+    ``omega_resets``, its largest predicted resets per period.
+
+    Parameters
+    ----------
+    loop : ResetLoop
+        The controller with its nominal plant, a :class:`~resetlab.plant.ModalPlant`.
+    points : int
+        Points per varied parameter, >= 1 (default 5; the scorecard's quick grid is 3; odd
+        ``points`` include the nominal plant).
+    omega_resets : array_like, optional
+        Frequencies [rad/s] of the resets prediction; default none (no resets predicted).
+    map : callable
+        ``map(function, plants)`` returning the function's results in order (default the
+        builtin, serial).
+
+    Returns
+    -------
+    Robustness
+
+    Raises
+    ------
+    TypeError
+        If ``loop`` is not a ResetLoop or its plant not a ModalPlant, or ``map`` returns
+        something else than the function's results.
+    ValueError
+        If ``points`` < 1, the plant has no flexible mode, or ``map`` returns another
+        number of results than plants.
+
+    Examples
+    --------
+    >>> from resetlab.paper import paper_case
+    >>> from resetlab.paper.scorecard import robustness
+    >>> r = robustness(paper_case(7), 3)
+    >>> r.n_plants, r.n_unstable, round(r.worst("gm_db")[0], 2)
+    (27, 0, 4.38)
+    >>> r.label(r.worst("gm_db")[1])
+    'resonance x1.1, delay x1.2, gain x1.2'
+    """
+    if not isinstance(loop, ResetLoop):
+        raise TypeError(f"loop must be a ResetLoop (DualLoop included); got {describe(loop)}")
+    if not callable(map):
+        raise TypeError(f"map must be a callable map(function, items); got {describe(map)}")
+    plants, scales = _variant_plants(loop.plant, _points(points), False)
+    omega = None if omega_resets is None else np.asarray(omega_resets, dtype=float)
+    return _robustness(loop, plants, scales, omega, map)
+
+
+def _points(points: object) -> int:
+    if isinstance(points, bool) or not isinstance(points, numbers.Integral) or points < 1:
+        raise ValueError(f"points must be an int >= 1 (points per varied parameter); got "
+                         f"{points!r}")
+    return int(points)
+
+
+def _robustness(loop: ResetLoop, plants: list, scales: list, omega_resets: NDArray | None,
                 map: Callable) -> Robustness:
     f = functools.partial(_score_variant, loop=loop, omega_resets=omega_resets)
     out = list(map(f, plants))
