@@ -150,8 +150,8 @@ def test_the_multi_objective_search_is_the_same_on_one_worker_and_on_two(client)
     front search's objective (pickled with its plant, grids and reference errors) evaluates
     Case 7 and random points on the workers to the serial results."""
     from resetlab.paper import load_stage
-    from resetlab.paper.design_space import case7_parameters
-    from resetlab.paper.pareto import BUDGETS, _coordinates, _FrontObjective, nsga2, paper_tracking
+    from resetlab.paper.pareto import (BUDGETS, _case7_point, _coordinates, _FrontObjective,
+                                       nsga2, paper_tracking)
 
     def spread(function, items):
         return sweep(function, items, client=client, progress=False)
@@ -163,7 +163,7 @@ def test_the_multi_objective_search_is_the_same_on_one_worker_and_on_two(client)
         assert np.array_equal(a, b)
     objective = _FrontObjective(load_stage(), BUDGETS["quick"], paper_tracking())
     rng = np.random.default_rng(2)
-    x7 = _coordinates(case7_parameters(), 0.99)
+    x7 = _coordinates(_case7_point(), 0.99)
     xs = [x7] + [x7 + rng.normal(0.0, 0.05, x7.size) for _ in range(3)]
     serial = [objective(x) for x in xs]
     assert [r[:2] for r in spread(objective, xs)] == [r[:2] for r in serial]

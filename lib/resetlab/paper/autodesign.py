@@ -126,6 +126,7 @@ __all__ = [
     "AutoDesign",
     "Baseline",
     "evaluate_design",
+    "measured_gain",
     "result_rows",
     "design_case8",
     "omega_b_of_cost",
@@ -613,9 +614,43 @@ def _refined_gain(plant, p: dict[str, float], k_search: float) -> float:
     return _largest_gain(ok, c if c > 0 else k_search, 0.02, 1e-7, f"refined margins of {p!r}")
 
 
+def measured_gain(parameters: Mapping[str, float], k_p: float, plant=None) -> float:
+    """The largest gain ``<= k_p`` whose measured PM, GM and |S| peak meet their bounds.
+
+    The design's loop at each gain is measured as in the virtual experiment
+    (:func:`~resetlab.paper.constraints.measured_margins`: sine responses of the sampled loop
+    near the predicted crossings); the gain goes down in 2 % steps until PM >= 60 deg, GM >= 6
+    dB and the |S| peak <= 6 dB hold, then up again by bisection to 0.1 %. Measured so, the PM
+    is not always monotonic in the gain: the result is a gain that holds, not always the
+    largest.
+
+    Parameters
+    ----------
+    parameters : dict
+        The design's parameters (:func:`~resetlab.paper.design_space.check_parameters`).
+    k_p : float
+        The gain to start from [-], > 0.
+    plant : optional
+        The plant; default the calibrated stage.
+
+    Returns
+    -------
+    float
+        The gain [-].
+
+    Raises
+    ------
+    TypeError, ValueError
+        If ``parameters`` is malformed or ``k_p`` is not > 0.
+    RuntimeError
+        If no gain within 60 steps of 2 % down meets the measured bounds.
+    """
+    p = check_parameters(parameters)
+    return _measured_gain(plant_or_stage(plant), p, positive_scalar(k_p, "k_p", unit="1"))
+
+
 def _measured_gain(plant, p: dict[str, float], k_p: float) -> float:
-    """The largest gain ``<= k_p`` whose measured PM, GM and |S| peak meet their bounds
-    (2 % steps down, then bisection to 0.1 %)."""
+    """:func:`measured_gain` on checked arguments."""
 
     def ok(gain: float) -> bool:
         _, pm, gm, s = measured_margins(design_loop(plant, p, gain), SAMPLE_TIME)

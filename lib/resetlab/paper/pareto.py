@@ -72,12 +72,13 @@ from numpy.typing import NDArray
 from .._extras import require
 from .._validate import count, describe
 from ..loop import ResetLoop, UnstableLoopError
-from ..margins import loop_margins
+from ..margins import loop_margins, max_gain_with_s_peak
 from ..sim import SimulationDivergedError, discretise
-from ..units import rad_to_hz
-from .autodesign import _gain, _infeasible, _measured_gain, _Objective
+from ..units import hz_to_rad, rad_to_hz
+from .autodesign import PENALTIES, evaluate_design, measured_gain
 from .cases import SAMPLE_TIME, paper_case, paper_spec
 from .constraints import (
+    F_MARGINS_HZ,
     GM_MIN,
     PM_MIN,
     S_PEAK_MAX,
@@ -472,8 +473,9 @@ class _FrontObjective:
     coordinates) -> ``(objectives * sense, violation, FrontPoint or reason)``."""
 
     def __init__(self, plant, budget: Mapping[str, int], reference: NDArray) -> None:
-        self.base = _Objective(plant, budget["n_margins"], budget["n_resets"],
-                               budget["n_simulated"])
+        self.plant = plant
+        self.grids = {k: budget[k] for k in ("n_margins", "n_resets", "n_simulated")}
+        self.omega = hz_to_rad(np.geomspace(*F_MARGINS_HZ, budget["n_margins"]))
         self.grid_points = budget["grid_points"]
         self.reference = np.asarray(reference)
 
@@ -488,26 +490,26 @@ class _FrontObjective:
             try:
                 k, reason = self._gain(p, ratio)
                 if reason:
-                    return worst, _infeasible(p, reason).cost, reason
-                e = self.base.evaluate_parameters(p, k)
+                    return worst, _penalty(reason), reason
+                e = evaluate_design(p, self.plant, k_p=k, **self.grids)
                 if not e.feasible:
                     return worst, e.cost, e.reason
-                o = objectives(design_loop(self.base.plant, p, k),
+                o = objectives(design_loop(self.plant, p, k),
                                grid_points=self.grid_points, reference=self.reference)
             except Infeasible as exc:
-                return worst, _infeasible(p, exc.reason).cost, exc.reason
+                return worst, _penalty(exc.reason), exc.reason
             except (ValueError, ArithmeticError, np.linalg.LinAlgError, UnstableLoopError,
                     SimulationDivergedError):
-                return worst, _infeasible(p, "error").cost, "error"
+                return worst, _penalty("error"), "error"
         if o.n_unstable or not all(math.isfinite(v) for v in o.vector()):
             return worst, max(o.n_unstable, 1) / o.n_plants, "unstable variant"
         return tuple(float(v) for v in _SENSE * o.vector()), 0.0, FrontPoint(p, ratio, k, o)
 
     def _gain(self, p: dict[str, float], ratio: float) -> tuple[float, str]:
         """``ratio`` times the largest admissible gain, checked again at that gain."""
-        omega = self.base.omega
-        L = design_loop(self.base.plant, p, 1.0).open_loop(omega, 1)
-        k_max, _ = _gain(omega, L)
+        omega = self.omega
+        L = design_loop(self.plant, p, 1.0).open_loop(omega, 1)
+        k_max = _admissible_gain(omega, L)
         if k_max <= 0:
             return 0.0, "no gain"
         k = ratio * k_max
@@ -661,8 +663,18 @@ def _unique(points: list[FrontPoint]) -> list[FrontPoint]:
 
 
 def _largest_gain(f: _FrontObjective, p: dict[str, float]) -> float:
-    omega = f.base.omega
-    return _gain(omega, design_loop(f.base.plant, p, 1.0).open_loop(omega, 1))[0]
+    return _admissible_gain(f.omega, design_loop(f.plant, p, 1.0).open_loop(f.omega, 1))
+
+
+def _admissible_gain(omega: NDArray, L: NDArray) -> float:
+    """Case 8's gain rule: the largest gain of the unit loop ``L`` meeting PM, GM and the
+    |S| peak on the grid (0 if none)."""
+    return max_gain_with_s_peak(omega, L, PM_MIN, GM_MIN, S_PEAK_MAX)[0]
+
+
+def _penalty(reason: str) -> float:
+    """Case 8's violation of a point rejected for ``reason`` before any band was scanned."""
+    return 1.0 + PENALTIES[reason]
 
 
 # -- Case 9 ------------------------------------------------------------------------------------
@@ -739,7 +751,7 @@ def pick_case9(front: Front, plant=None, *, n_confirm: int | None = None,
     virtual experiment confirm is Case 9. As for Case 8 (``confirm="margins"``), where the
     virtual experiment resets twice per period but measures a PM, GM or |S| peak beyond its
     bound (the describing function is optimistic near the crossover), the gain is lowered
-    until the measured margins hold (:func:`resetlab.paper.autodesign._measured_gain`), and
+    until the measured margins hold (:func:`resetlab.paper.autodesign.measured_gain`), and
     the design's objectives are measured again at that gain (it must still be within the
     bounds).
 
@@ -781,7 +793,7 @@ def pick_case9(front: Front, plant=None, *, n_confirm: int | None = None,
             continue
         sim = confirm_by_simulation(loop)
         if sim.two_resets and not sim.margins_ok:
-            k = _measured_gain(plant, p.parameters, p.k_p)
+            k = measured_gain(p.parameters, p.k_p, plant)
             lowered = (f", the gain lowered by {100 * (1 - k / p.k_p):.1f} % for the measured "
                        "margins")
             loop = design_loop(plant, p.parameters, k)

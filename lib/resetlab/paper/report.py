@@ -64,6 +64,7 @@ from .report_notebooks import export_notebook, notebook_exporter, notebook_info
 from .report_scorecard import beyond_view, read_cards
 from .report_structure import (
     ARTEFACTS,
+    BEYOND,
     BEYOND_ANCHOR,
     BEYOND_STEMS,
     NOTEBOOK_ORDER,
@@ -162,7 +163,8 @@ def _check_inputs(build: Path, expected: Path, stems: Sequence[str]) -> list[str
 
 def _check_beyond(build: Path, expected: Path) -> list[str]:
     """What the section beyond the paper needs: the scorecard's targets, results, cards,
-    executed notebook and figure, and the executed design notebook (rendered beside it)."""
+    executed notebook and figure, and the design notebook's results, executed copy (rendered
+    beside it) and front figure."""
     problems = []
     targets = expected / f"{SCORECARD}.csv"
     if not targets.is_file():
@@ -178,8 +180,11 @@ def _check_beyond(build: Path, expected: Path) -> list[str]:
     for stem in BEYOND_STEMS:
         if stem == SCORECARD:
             continue
+        figures = ((f"figures/{BEYOND.front.name}.png", "no figure"),
+                   (f"figures/{BEYOND.front.name}.pdf", "no figure")) \
+            if stem_of_figure(BEYOND.front.name, [stem]) == stem else ()
         for rel, what in ((f"results/{stem}.csv", "no results"),
-                          (f"notebooks/{stem}.ipynb", "no executed notebook")):
+                          (f"notebooks/{stem}.ipynb", "no executed notebook"), *figures):
             if not (build / rel).is_file():
                 problems.append(f"{stem}: {what} at {build / rel}: run it first "
                                 f"(make nb-{stem}, or make all)")
@@ -379,7 +384,8 @@ def build_report(build: Path | str | None = None, out: Path | str | None = None,
     try:
         (partial / "figures").mkdir()
         (partial / "notebooks").mkdir()
-        for name in [*_figure_names(), *_other_figures(build, stems), SCORECARD_CARDS]:
+        for name in [*_figure_names(), *_other_figures(build, stems), SCORECARD_CARDS,
+                     BEYOND.front.name]:
             for ext in ("png", "pdf"):
                 src = build / "figures" / f"{name}.{ext}"
                 if src.is_file():
