@@ -196,7 +196,6 @@ def test_front_record_round_trips_through_json():
     d = load_designs(FOLDERS["quick"])
     text = json.dumps(d.front, indent=2, allow_nan=False) + "\n"
     assert text == (FOLDERS["quick"] / "front.json").read_text()
-    assert isinstance(Front, type)
 
 
 def _front_of(record: dict) -> Front:

@@ -150,8 +150,14 @@ def test_the_multi_objective_search_is_the_same_on_one_worker_and_on_two(client)
     front search's objective (pickled with its plant, grids and reference errors) evaluates
     Case 7 and random points on the workers to the serial results."""
     from resetlab.paper import load_stage
-    from resetlab.paper.pareto import (BUDGETS, _case7_point, _coordinates, _FrontObjective,
-                                       nsga2, paper_tracking)
+    from resetlab.paper.pareto import (
+        BUDGETS,
+        _case7_point,
+        _coordinates,
+        _FrontObjective,
+        nsga2,
+        paper_tracking,
+    )
 
     def spread(function, items):
         return sweep(function, items, client=client, progress=False)

@@ -631,11 +631,11 @@ def design_front(plant=None, *, budget: str = "full", seed: int = 0,
     f = _FrontObjective(plant, b, reference)
     known = [(_case7_point(), paper_spec(7).tracking.k_p)]
     known += [(_case7_point() | dict(p), float(k)) for p, k in start]
+    lo, hi = _box()
     initial = []
     for p, k in known:
         ratio = min(max(k / _largest_gain(f, p), GAIN_RATIO[0]), GAIN_RATIO[1])
-        initial.append(np.clip(_coordinates(p, ratio), *_box()))
-    lo, hi = _box()
+        initial.append(np.clip(_coordinates(p, ratio), lo, hi))
     *_, records = nsga2(f, lo, hi, n_objectives=len(OBJECTIVES), pop_size=b["pop_size"],
                         generations=b["generations"], seed=seed,
                         initial=initial, map=map)
