@@ -13,11 +13,12 @@ from resetlab.units import hz_to_rad
 
 #: Markers given by the fixtures a test uses (so that ``make test-fast`` leaves them out):
 #: the session's quick notebook runs, a browser, a Dask cluster, the automatic design's quick
-#: search, the scorecards of test_scorecard and the seven tuned cases of test_tuning.
+#: search, the scorecards of test_scorecard, the seven tuned cases of test_tuning and the noisy
+#: FRF fit of test_frf.
 FIXTURE_MARKERS = {"quick_build": "notebook", "browser": "browser", "cluster": "cluster",
                    "client": "cluster", "made": "slow", "cards_quick": "slow",
                    "cards_full": "slow", "toolbox_designs": "slow",
-                   "tuned_cases": "slow"}
+                   "tuned_cases": "slow", "noisy_fit": "slow"}
 
 
 def pytest_collection_modifyitems(items):

@@ -293,6 +293,7 @@ def test_checker_finds_the_sensitivity_peak_of_case7():
 
 
 # -- the objective ---------------------------------------------------------------------------------
+@pytest.mark.slow
 def test_case7_parameters_rebuild_case7():
     """The searched parameters of Case 7 give back Table II's omega_f and Case 7's loop."""
     p = case7_parameters()

@@ -367,6 +367,7 @@ def test_a_random_value_at_a_random_field_of_a_controller_file(where, value):
 
 @settings(max_examples=50, deadline=None, database=None,
           suppress_health_check=[HealthCheck.too_slow])
+@pytest.mark.slow
 @given(head=st.sampled_from([b"", json.dumps(CASE7).encode()[:40], b'{"schema": "']),
        body=st.binary(max_size=64))
 def test_random_bytes_as_a_controller_file(head, body):

@@ -207,6 +207,7 @@ def test_a_delay_both_can_hold_is_the_same_in_the_ring_as_in_states(monkeypatch)
     assert kernel.pack(long).key == kernel.pack(m).key
 
 
+@pytest.mark.slow
 def test_a_diverging_loop_fails_at_the_same_step_with_a_ring(monkeypatch):
     """400 times the gain: unstable with its 8.3-sample delay. The divergence check (every 64
     steps, then a replay step by step) finds the same step and state magnitude with 4 of the

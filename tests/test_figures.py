@@ -234,6 +234,7 @@ def test_design_search_draws_the_search_and_its_outcomes():
     assert [p.get_width() for p in bx.patches] == [30, 12, 5]
 
 
+@pytest.mark.slow
 def test_design_front_draws_the_front_and_the_named_designs():
     front = [{"tracking_ratio": 1.0 + 0.1 * i, "worst_gm_db": 4.0 + i, "omega_b_hz": 300.0 - i}
              for i in range(5)]

@@ -50,6 +50,7 @@ def _front(F, V):
 
 
 # -- the optimiser on problems with known fronts ------------------------------------------------
+@pytest.mark.slow
 def test_nsga2_finds_the_analytic_front_of_zdt1():
     """The non-dominated points of every evaluation lie on f2 = 1 - sqrt(f1) (to 0.02 at
     worst, 0.005 on average) and span it: f1 from below 0.02 to above 0.95."""
@@ -64,6 +65,7 @@ def test_nsga2_finds_the_analytic_front_of_zdt1():
     assert len(front) >= 30
 
 
+@pytest.mark.slow
 def test_nsga2_keeps_to_the_constraint():
     """Infeasible points are dominated by feasible ones (Deb's rule): the front starts at
     f1 = 0.4 and follows the analytic curve beyond it."""
@@ -75,6 +77,7 @@ def test_nsga2_keeps_to_the_constraint():
     assert np.any(V > 0) and np.all(V[V > 0] == np.maximum(0.0, 0.4 - F[V > 0, 0]))
 
 
+@pytest.mark.slow
 def test_nsga2_does_not_depend_on_the_map_and_is_seeded():
     """A thread pool gives the builtin map's run exactly; another seed another run; the
     given first point is evaluated first."""
