@@ -7,6 +7,11 @@ function set ``H_1, H_3, L_1, S_1, S_3, T_1``, by the library and by
 Each round uses fresh copies of the loops (a DualLoop remembers block responses). The
 numbers are checked equal (to rounding; resets per period exactly); the module prints the
 times and ratios. ``make bench`` runs it.
+
+One frequency at a time (a crossing refined point by point, the scorecard's robustness grid):
+:func:`resetlab.lti.evaluate` of Case 7's tracking controller at 2,000 single frequencies
+against python-control's own call on the same points, the same numbers (evaluate checks the
+frequencies and that the response is finite; python-control's call checks neither).
 """
 
 import copy
@@ -15,10 +20,12 @@ import numpy as np
 import numpy_reference as ref
 import pytest
 
+from resetlab.lti import evaluate
 from resetlab.paper import paper_case
 from resetlab.units import hz_to_rad
 
 W = hz_to_rad(np.geomspace(1.0, 5000.0, 10_000))
+POINTS = [np.array([w]) for w in hz_to_rad(np.geomspace(1.0, 5000.0, 2_000))]
 
 
 @pytest.fixture(scope="module")
@@ -33,6 +40,10 @@ def setup():
         if lib and npy:
             print(f"  {what:30s} library {lib:8.3f} s   plain numpy {npy:8.3f} s   "
                   f"library / numpy = {lib / npy:.2f}")
+    lib, pc = times.get(("library", "points")), times.get(("python-control", "points"))
+    if lib and pc:
+        print(f"  {len(POINTS):,} single frequencies, Case 7's C_t: library evaluate {lib:.4f} s"
+              f"   python-control's call {pc:.4f} s   library / python-control = {lib / pc:.2f}")
 
 
 def _fresh(loops):
@@ -84,3 +95,21 @@ def test_pseudo_sensitivity_numpy(benchmark, setup):
     benchmark.pedantic(lambda: [ref.pseudo_sensitivity(d, W) for d in data], rounds=1,
                        iterations=1)
     times[("numpy", "pseudo-sensitivity")] = benchmark.stats.stats.min
+
+
+def test_single_frequencies_library(benchmark, setup):
+    loops, _, times = setup
+    c_t = loops[6].tracking
+    got = benchmark.pedantic(lambda: [evaluate(c_t, w) for w in POINTS], rounds=5, iterations=1)
+    times[("library", "points")] = benchmark.stats.stats.min
+    np.testing.assert_array_equal(np.concatenate(got),
+                                  np.concatenate([c_t(1j * w, warn_infinite=False)
+                                                  for w in POINTS]))
+
+
+def test_single_frequencies_python_control(benchmark, setup):
+    loops, _, times = setup
+    c_t = loops[6].tracking
+    benchmark.pedantic(lambda: [c_t(1j * w, warn_infinite=False) for w in POINTS], rounds=5,
+                       iterations=1)
+    times[("python-control", "points")] = benchmark.stats.stats.min

@@ -80,3 +80,27 @@ def test_shaping_filter_structure():
     cs = rl.shaping_filter(rbl, hz_to_rad(200), hz_to_rad(800), 0.0, 1.0)
     w = np.geomspace(10, 1e5, 50)
     assert_allclose(cs(1j * w), rbl(1j * w), rtol=1e-6)
+
+
+def test_evaluate_is_python_control_s_own_response_bit_for_bit():
+    """A SISO transfer function is evaluated by evaluate's own path: the same numbers as
+    python-control's call, on a grid and on one frequency; a state-space system goes through
+    python-control, and a MIMO system is refused, named."""
+    import control as ct
+
+    from resetlab.paper import paper_case
+
+    loop = paper_case(7)
+    blocks = [loop.tracking, loop.damping, rl.lti.notch(hz_to_rad(710.0), 0.2, 0.5),
+              rl.lti.lowpass(hz_to_rad(3000.0)), ct.tf([2.0], [1.0])]
+    for block in blocks:
+        assert type(block) is ct.TransferFunction
+        for w in (hz_to_rad(np.geomspace(1.0, 1e4, 301)), np.array([hz_to_rad(273.0)])):
+            want = block(1j * w, warn_infinite=False)
+            np.testing.assert_array_equal(rl.lti.evaluate(block, w), want)
+    w = hz_to_rad(np.geomspace(1.0, 1e4, 31))
+    ss = ct.tf2ss(loop.tracking)
+    np.testing.assert_array_equal(rl.lti.evaluate(ss, w), ss(1j * w, warn_infinite=False))
+    mimo = ct.tf([[[1.0], [1.0]]], [[[1.0, 1.0], [1.0, 2.0]]])
+    with pytest.raises(ValueError, match=r"^sys must be SISO; got 2 inputs, 1 outputs$"):
+        rl.lti.evaluate(mimo, w)

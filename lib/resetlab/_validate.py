@@ -175,6 +175,11 @@ def as_frequencies(omega: ArrayLike, name: str = "omega") -> NDArray[np.float64]
     ValueError: omega must be in [1e-12, 1e12] rad/s ...; got 1e+300 (1 value(s) of 2 outside)
     """
     arr = numeric_array(omega, name, "real numbers [rad/s]")
+    lo, hi = FREQUENCY_RANGE
+    # The common case in two reductions (a NaN fails both comparisons); the checks below only
+    # say what is wrong. Scalar grids (a crossing refined point by point) call this most.
+    if arr.size and lo <= arr.min() and arr.max() <= hi:
+        return arr
     if arr.size == 0:
         raise ValueError(f"{name} must hold at least one frequency; got an empty array")
     bad = ~np.isfinite(arr) | (arr <= 0)
@@ -184,7 +189,6 @@ def as_frequencies(omega: ArrayLike, name: str = "omega") -> NDArray[np.float64]
             f"{name} must be finite and > 0 [rad/s]; got {first!r} "
             f"({int(bad.sum())} bad value(s) of {arr.size})"
         )
-    lo, hi = FREQUENCY_RANGE
     out = (arr < lo) | (arr > hi)
     lo_text, hi_text = (f"{x:g}".replace("e+", "e") for x in FREQUENCY_RANGE)
     if np.any(out):

@@ -67,7 +67,7 @@ def evaluate(sys: object, omega: ArrayLike) -> NDArray[np.complex128]:
         (text, booleans, complex numbers and Python objects are refused), or ``sys``
         returns something other than numbers.
     ValueError
-        If ``omega`` holds a value that is not finite, not > 0 or outside
+        If ``sys`` is not SISO, ``omega`` holds a value that is not finite, not > 0 or outside
         :data:`resetlab._validate.FREQUENCY_RANGE`, (measured data) lies outside the
         measured range, or ``sys(j omega)`` is not finite (a pole on the imaginary
         axis, or a response beyond double precision).
@@ -91,9 +91,17 @@ def evaluate(sys: object, omega: ArrayLike) -> NDArray[np.complex128]:
     if not callable(sys):  # python-control LTI objects and plant objects alike are
         raise TypeError(f"sys must be a python-control LTI or callable; got "
                         f"{type(sys).__name__}")
+    if isinstance(sys, ct.LTI) and not sys.ninputs == sys.noutputs == 1:
+        raise ValueError(f"sys must be SISO; got {sys.ninputs} inputs, {sys.noutputs} outputs")
     s = 1j * w.reshape(-1)  # python-control evaluates 1-D lists only; any shape here
     with np.errstate(all="ignore"):  # an overflow or a pole on the axis: refused below
-        h = sys(s, warn_infinite=False) if isinstance(sys, ct.LTI) else sys(s)
+        if type(sys) is ct.TransferFunction:
+            # What TransferFunction.horner computes (the same polyval, the same numbers),
+            # without its general MIMO and argument handling: this is the library's most
+            # frequent call, often on one frequency (a crossing refined point by point).
+            h = np.polyval(sys.num_array[0, 0], s) / np.polyval(sys.den_array[0, 0], s)
+        else:
+            h = sys(s, warn_infinite=False) if isinstance(sys, ct.LTI) else sys(s)
     h = numeric_array(h, "sys(j omega)", "complex numbers", complex_ok=True).reshape(w.shape)
     bad = ~np.isfinite(h)
     if np.any(bad):
