@@ -7,7 +7,8 @@ A file lock per notebook makes the workers agree on who runs it: the first to as
 (its Makefile prerequisites first), the others wait for it. A failed run is recorded with
 its message, so that every test that needs it fails with that message instead of running it
 again. ``prebuild`` lets an idle worker run the notebooks nobody has started yet, longest
-first, so that both cores stay busy while the quick build is made.
+first, so that both cores stay busy while the quick build is made. The report of the quick
+runs is made once the same way (``report``), for the report's and the documentation's tests.
 
 Written by hand: pytest-xdist shares no fixture between workers, and its documentation's
 recipe for a session-wide artefact is this one (a file lock in the session's common base
@@ -59,6 +60,27 @@ class QuickBuild:
         for stem in stems:
             self._ensure(stem)
         return self.folder
+
+    def report(self) -> Path:
+        """The reproduction report of the quick runs, built once per session (by the report
+        command's function, from every notebook's run, as ``make all`` builds
+        ``build/report/``) into ``<folder>-report/``, beside the folder it reads. Tests read
+        it; one that writes (a screenshot, a broken copy) works on a copy."""
+        self(*self.stems)
+        out = self.folder.parent / f"{self.folder.name}-report"
+        with FileLock(str(self.state / "report.lock")):
+            done, failed = (self.state / f"report.{x}" for x in ("done", "failed"))
+            if failed.exists():
+                raise QuickRunFailed(failed.read_text())
+            if not done.exists():
+                from resetlab.paper import report as rp
+
+                if rp.main(["--build", str(self.folder), "--out", str(out)]) != 0:
+                    failed.write_text(f"the report of {self.folder} failed (its messages are "
+                                      "in the output of the test that built it)")
+                    raise QuickRunFailed(failed.read_text())
+                done.touch()
+        return out
 
     def prebuild(self) -> None:
         """Run, longest first, each notebook that no worker has started yet and whose

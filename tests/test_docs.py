@@ -45,7 +45,6 @@ from urllib.parse import unquote, urlsplit
 import pytest
 
 import test_report
-from resetlab.paper import report as rp
 from resetlab.paper.results import find_root
 
 ROOT = find_root()
@@ -163,9 +162,8 @@ def _sphinx(src: Path, out: Path, env: dict[str, str]) -> subprocess.CompletedPr
 def site(quick_build, tmp_path_factory) -> Site:
     """The site built as ``make docs`` builds it, its gallery the session's quick runs."""
     build = quick_build(*STEMS)
+    report = quick_build.report()  # the session's, shared with test_report (read only)
     base = tmp_path_factory.mktemp("docs")
-    report = base / "report"
-    assert rp.main(["--build", str(build), "--out", str(report)]) == 0
     src = _copy_sources(base / "src")
     out = base / "html"
     t0 = time.perf_counter()

@@ -97,11 +97,23 @@ def build(request) -> Path:
 
 
 @pytest.fixture(scope="module")
-def report(build, tmp_path_factory) -> Path:
-    """The report built from ``build`` into a folder of this module's (through the CLI's
-    function), so that the shared build is only read."""
-    out = tmp_path_factory.mktemp("report")
+def built_report(build, request, tmp_path_factory) -> Path:
+    """The report of ``build`` as the report command builds it (its function): the session's
+    report of the quick runs (built once, shared with the documentation's tests; read only),
+    or built from ``$RESETLAB_REPORT_BUILD`` into a folder of this module's."""
+    if not os.environ.get("RESETLAB_REPORT_BUILD"):
+        return request.getfixturevalue("quick_build").report()
+    out = tmp_path_factory.mktemp("built-report")
     assert rp.main(["--build", str(build), "--out", str(out)]) == 0
+    return out
+
+
+@pytest.fixture(scope="module")
+def report(built_report, tmp_path_factory) -> Path:
+    """A copy of ``built_report`` of this module's: the browser tests write their screenshots
+    into it."""
+    out = tmp_path_factory.mktemp("report") / "report"
+    shutil.copytree(built_report, out)
     return out
 
 
@@ -483,8 +495,8 @@ def _without_volatile(html: str) -> str:
 
 
 @pytest.mark.notebook
-def test_the_report_is_deterministic_but_for_its_header(build, tmp_path):
-    a = rp.build_report(build, tmp_path / "a").parent
+def test_the_report_is_deterministic_but_for_its_header(build, built_report, tmp_path):
+    a = built_report
     env = rp.collect_environment()
     env["date"] = "2000-01-01 00:00:00 UTC"
     b = rp.build_report(build, tmp_path / "b", environment=env).parent
