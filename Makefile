@@ -23,9 +23,7 @@ unexport PYTHONDONTWRITEBYTECODE
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
 # One BLAS thread per process: the suite's parallelism is processes (two notebooks, the test
 # workers, the design's workers), and a thread pool of OpenBLAS per process spins on the core
-# the other process needs. Measured on the project's 2-core machine: the quick make design used
-# 76 s of CPU in 49 s without this and 47 s in 46 s with it (the same files); make test's CPU
-# fell by a sixth. Dask's workers set the same themselves.
+# the other process needs (docs/suite/commands.md, "Speed"). Dask's workers set the same.
 export OPENBLAS_NUM_THREADS := 1
 export OMP_NUM_THREADS := 1
 export MKL_NUM_THREADS := 1

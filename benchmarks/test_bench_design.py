@@ -19,6 +19,7 @@ The module prints the rates and the ratios. ``make bench`` runs it.
 
 import numpy as np
 import pytest
+from rates import print_rates
 
 from resetlab import discretise, measure_responses
 from resetlab.paper import SAMPLE_TIME, load_stage
@@ -55,15 +56,9 @@ def setup():
     objective.evaluate(xs[0])  # the kernel compiled (or loaded) before timing
     rates, notes = {}, []
     yield objective, xs, rates, notes
-    print(f"\n\nAutomatic design (resetlab.paper.autodesign), {len(xs)} points of the full "
-          f"search's box per round (Case 7 first), on its grids:")
-    serial = rates.get("objective, serially")
-    for name, rate in rates.items():
-        ratio = "" if not serial or name == "objective, serially" else \
-            f"   x {rate / serial:.2f} of the serial objective"
-        print(f"  {name:48s} {rate:8.1f} evaluations/s{ratio}")
-    for line in notes:
-        print("  " + line)
+    print_rates(f"Automatic design (resetlab.paper.autodesign), {len(xs)} points of the full "
+                "search's box per round (Case 7 first), on its grids:", rates, notes,
+                "objective, serially", 48)
 
 
 def test_objective_serially(benchmark, setup):

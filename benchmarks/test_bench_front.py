@@ -11,13 +11,13 @@ the ones its file records. The module prints the rates and their ratio. ``make b
 it.
 """
 
-import json
-
 import numpy as np
 import pytest
+from rates import print_rates
 
 from resetlab.paper import load_stage
 from resetlab.paper.cases import paper_spec
+from resetlab.paper.designs import load_designs
 from resetlab.paper.pareto import (
     BUDGETS,
     _box,
@@ -27,7 +27,6 @@ from resetlab.paper.pareto import (
     _largest_gain,
     paper_tracking,
 )
-from resetlab.paper.results import find_root
 from resetlab.sweep import executor
 
 #: Points evaluated per round (a full-budget generation is 32): Case 7 and 11 front designs.
@@ -47,21 +46,15 @@ def setup():
     p7 = _case7_point()
     first = np.clip(_coordinates(p7, paper_spec(7).tracking.k_p / _largest_gain(objective, p7)),
                     lo, hi)
-    points = json.loads((find_root() / "designs" / "front.json").read_text())["points"]
+    points = load_designs().front["points"]
     chosen = [points[i] for i in np.linspace(0, len(points) - 1, N_POINTS - 1).round().astype(int)]
     xs = [first] + [_coordinates(p["parameters"], p["gain_ratio"]) for p in chosen]
     objective(xs[0])  # the kernel compiled (or loaded) before timing
     rates, notes = {}, []
     yield objective, xs, rates, notes, chosen
-    print(f"\n\nMulti-objective design (resetlab.paper.pareto), {len(xs)} points per round "
-          f"(Case 7 and {len(chosen)} designs of designs/front.json), on the full budget's grids:")
-    serial = rates.get("front objective, serially")
-    for name, rate in rates.items():
-        ratio = "" if not serial or name == "front objective, serially" else \
-            f"   x {rate / serial:.2f} of the serial objective"
-        print(f"  {name:52s} {rate:8.2f} evaluations/s{ratio}")
-    for line in notes:
-        print("  " + line)
+    print_rates(f"Multi-objective design (resetlab.paper.pareto), {len(xs)} points per round "
+                f"(Case 7 and {len(chosen)} designs of designs/front.json), on the full "
+                "budget's grids:", rates, notes, "front objective, serially", 52)
 
 
 def test_front_objective_serially(benchmark, setup):

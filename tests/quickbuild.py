@@ -66,20 +66,17 @@ class QuickBuild:
         command's function, from every notebook's run, as ``make all`` builds
         ``build/report/``) into ``<folder>-report/``, beside the folder it reads. Tests read
         it; one that writes (a screenshot, a broken copy) works on a copy."""
+        from resetlab.paper import report as rp
+
         self(*self.stems)
         out = self.folder.parent / f"{self.folder.name}-report"
-        with FileLock(str(self.state / "report.lock")):
-            done, failed = (self.state / f"report.{x}" for x in ("done", "failed"))
-            if failed.exists():
-                raise QuickRunFailed(failed.read_text())
-            if not done.exists():
-                from resetlab.paper import report as rp
 
-                if rp.main(["--build", str(self.folder), "--out", str(out)]) != 0:
-                    failed.write_text(f"the report of {self.folder} failed (its messages are "
-                                      "in the output of the test that built it)")
-                    raise QuickRunFailed(failed.read_text())
-                done.touch()
+        def build() -> None:
+            if rp.main(["--build", str(self.folder), "--out", str(out)]) != 0:
+                raise QuickRunFailed(f"the report of {self.folder} failed (its messages are "
+                                     "in the output of the test that built it)")
+
+        self._once("report", build)
         return out
 
     def prebuild(self) -> None:
@@ -109,22 +106,29 @@ class QuickBuild:
         if another worker holds it."""
         for pre in self.prerequisites.get(stem, ()):
             self._ensure(pre)
-        lock = FileLock(str(self.state / f"{stem}.lock"))
+        return self._once(stem, lambda: run_notebook(stem, {"quick": True}, self.folder),
+                          wait=wait)
+
+    def _once(self, name: str, make, wait: bool = True) -> bool:
+        """Run ``make()`` under ``name``'s lock unless it is done (True if this call ran it);
+        a failure is recorded and raised again as QuickRunFailed for every later call;
+        ``wait=False``: return at once if another worker holds the lock."""
+        lock = FileLock(str(self.state / f"{name}.lock"))
         try:
             lock.acquire(timeout=-1 if wait else 0)
         except Timeout:
             return False  # another worker is running it
         try:
-            done, failed = (self.state / f"{stem}.{x}" for x in ("done", "failed"))
+            done, failed = (self.state / f"{name}.{x}" for x in ("done", "failed"))
             if failed.exists():
                 raise QuickRunFailed(failed.read_text())
             if done.exists():
                 return False
-            (self.state / f"{stem}.started").touch()
+            (self.state / f"{name}.started").touch()
             try:
-                run_notebook(stem, {"quick": True}, self.folder)
+                make()
             except (NotebookFailed, QuickRunFailed) as exc:
-                failed.write_text(f"quick run of {stem!r} failed: {exc}")
+                failed.write_text(f"quick run of {name!r} failed: {exc}")
                 raise QuickRunFailed(failed.read_text()) from None
             done.touch()
             return True
