@@ -68,6 +68,28 @@ def test_save_figure_writes_png_and_pdf_and_keeps_the_figure_open(tmp_path):
     assert not plt.fignum_exists(fig.number)
 
 
+def test_save_figure_draws_each_format_once_and_writes_savefig_s_bytes(tmp_path):
+    def figure():
+        fig, (ax_m, ax_p) = plotting.bode_axes("t")
+        f = np.geomspace(1.0, 1e3, 50)
+        ax_m.semilogx(f, 20 * np.log10(1 / f), label="1/f")
+        ax_p.semilogx(f, -90 + 0 * f)
+        ax_m.legend()
+        return fig
+    fig = figure()
+    draws = []
+    fig.canvas.mpl_connect("draw_event", draws.append)
+    png, pdf = plotting.save_figure(fig, tmp_path, "stem", "name")
+    assert len(draws) == 2  # tight_layout measures text without drawing; one draw per file
+    ref = figure()  # the same figure saved by matplotlib alone, laid out the same way
+    ref.tight_layout()
+    ref.savefig(tmp_path / "ref.png", dpi=150, metadata={"Software": None})
+    ref.savefig(tmp_path / "ref.pdf", dpi=150,
+                metadata={"Creator": None, "Producer": None, "CreationDate": None})
+    assert png.read_bytes() == (tmp_path / "ref.png").read_bytes()
+    assert pdf.read_bytes() == (tmp_path / "ref.pdf").read_bytes()
+
+
 # -- resetlab.paper.figures, one test per figure -----------------------------------------------
 
 @pytest.mark.slow

@@ -362,6 +362,10 @@ def save_figure(fig, out_dir: str | Path, stem: str, name: str,
     folder.mkdir(parents=True, exist_ok=True)
     paths = []
     fig.tight_layout()
+    # tight_layout leaves a do-nothing placeholder as the figure's layout engine, and
+    # savefig draws a figure with any layout engine once more before it draws it to the
+    # file: without the engine each format is one draw (the files are the same bytes).
+    fig.set_layout_engine(None)
     for fmt in formats:
         p = folder / f"{stem}_{name}.{fmt}"
         tmp = p.with_name(f".{p.name}.tmp")
