@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import re
 from pathlib import Path
 
@@ -332,7 +333,19 @@ CASES = [
         "scorecard", {"scheduler": "not an address"}), ParameterError,
      r"'scheduler' .* must be '' or a Dask scheduler's address .*got 'not an address'"),
     ("runner path with a NUL", lambda: check_parameters("scorecard", {"spec_path": "a\x00b"}),
-     ParameterError, r"'spec_path' .* a path \(any string without a NUL character\)"),
+     ParameterError, r"'spec_path' .* '' or an existing file \(a relative path from the "
+                     r"checkout\) .*got 'a\\x00b'$"),
+    ("runner missing input file", lambda: check_parameters("scorecard", {"spec_path": "no.json"}),
+     ParameterError, r"'spec_path' of 'scorecard' must be '' or an existing file .*got "
+                     r"'no.json' \(no such file .*/no.json, relative to .*\)$"),
+    ("runner folder for a file", lambda: check_parameters("scorecard", {"spec_path": "designs"}),
+     ParameterError, r"'spec_path' .*got 'designs' \(no such file .*designs, relative to"),
+    ("runner missing input folder", lambda: check_parameters(
+        "design", {"designs_dir": str(ROOT / "no_such_folder")}), ParameterError,
+     r"'designs_dir' of 'design' must be '' or an existing folder .*\(no such folder "
+     r".*no_such_folder\)$"),
+    ("runner file for a folder", lambda: check_parameters("scorecard", {"inputs_dir": "README.md"}),
+     ParameterError, r"'inputs_dir' .*got 'README.md' \(no such folder .*README.md, relative"),
     # -- names, stems and folders ---------------------------------------------------------------
     ("runner unknown name", lambda: check_parameters(CL, {"n_point": 10}), ParameterError,
      r"defines no parameter \['n_point'\]"),
@@ -366,8 +379,8 @@ USED = [
     ("cglp_hosidf", {"phi_l_deg": [12.0, 14.0], "f_l_hz": [220.0, 230.0],
                      "f_c_hz": [300.0, 310.0], "gamma": 0.9}),
     ("scorecard", {"quick": True, "spec_path": str(SPECS / "case3.json"), "inputs_dir": "/tmp"}),
-    ("scorecard", {"quick": True, "spec_path": "no/such.json"}),  # the notebook says so
-    ("scorecard", {"spec_path": "my_controller.json", "inputs_dir": "build", "workers": 2}),
+    ("scorecard", {"spec_path": "lib/resetlab/paper/data/specs/case3.json",
+                   "inputs_dir": "designs", "workers": 2}),
     ("scorecard", {"scheduler": "tcp://host:8786"}),  # the README
     ("tracking", {"quick": True, "stage_model": "linear"}),
     ("closed_loop", {"f_min_hz": 1, "f_max_hz": 5000}),  # ints for floats
@@ -404,7 +417,8 @@ def _assert_complete(a: Allowed, base, where):
     if kind in (int, float):
         assert a.bounded() or a.choices, f"{where}: a number needs both bounds or choices"
     elif kind is str:
-        assert a.choices or a.pattern or a.path, f"{where}: choices, pattern or path"
+        assert a.choices or a.pattern or a.path or a.file or a.folder, \
+            f"{where}: choices, pattern, path, file or folder"
     elif kind is list:
         assert a.length is not None and a.length[0] >= 1, f"{where}: a length, not empty"
         assert a.item is not None or _base(inner)[0] is bool, f"{where}: what each item allows"
@@ -451,6 +465,9 @@ def test_the_declaration_may_stand_above_its_line(tmp_path, monkeypatch):
     ("v = [1.0]  # allowed(length=(3, 1))\n", r"length=\.\.\.\) must be n or \(lo, hi\)"),
     ("v = [1.0]  # allowed(item=3)\n", r"expected allowed\(keyword=literal"),
     ("n = 2  # allowed(min=float('nan'))\n", r"must be a literal"),
+    ("n = 2  # allowed(file=True)\n", r"gives pattern, what, path, file or folder, which a int"),
+    ("s = ''  # allowed(file=True, folder=True)\n", r"gives file and folder; a path is one"),
+    ("s = ''  # allowed(folder=1)\n", r"allowed\(folder=\.\.\.\) must be True or False"),
 ])
 def test_a_malformed_declaration_is_named(tmp_path, monkeypatch, source, pattern):
     monkeypatch.setenv("RESETLAB_ROOT", _checkout(tmp_path, source)["RESETLAB_ROOT"])
@@ -535,8 +552,12 @@ def _within(value, a: Allowed | None, base, refs) -> bool:
                 return False
     if a.choices is not None and value not in a.choices:
         return False
-    if a.path and "\x00" in value:
+    if (a.path or a.file or a.folder) and "\x00" in value:
         return False
+    if (a.file or a.folder) and value:  # an input of the run, from the kernel's folder
+        where = os.path.join(ROOT, value)
+        if not (os.path.isfile(where) if a.file else os.path.isdir(where)):
+            return False
     if a.pattern is not None and not re.fullmatch(a.pattern, value):
         return False
     if kind is list:

@@ -150,9 +150,13 @@ def test_scorecard_scores_another_spec(tmp_path, quick_build):
 
 @pytest.mark.notebook
 def test_scorecard_names_a_missing_spec(tmp_path):
-    with pytest.raises(NotebookFailed, match=r"FileNotFoundError: spec_path='no/such.json': "
-                                             r"no such file .*no/such.json"):
+    """A missing file is refused before the kernel starts (the notebook's own message for it,
+    resolve_spec's, is test_scorecard's); a missing default, in the output folder the run
+    writes, only the notebook can see."""
+    with pytest.raises(ParameterError, match=r"'spec_path' of 'scorecard' must be '' or an "
+                                             r"existing file .*no such file .*no/such.json"):
         run_notebook("scorecard", {"quick": True, "spec_path": "no/such.json"}, tmp_path)
+    assert not tmp_path.joinpath("notebooks").exists()  # nothing ran
     with pytest.raises(NotebookFailed, match=r"spec_path='' \(the default\) scores Case 8 "
                                              r"from .*design_case8.json"):
         run_notebook("scorecard", {"quick": True}, tmp_path / "empty")

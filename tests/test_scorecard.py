@@ -429,15 +429,18 @@ def test_bad_path_is_named(cards_quick):
 
 @pytest.mark.slow
 def test_command_line_scores_a_file_beside_the_cases(tmp_path, capsys):
+    """Beside Case 7 alone (--cases; the default of all seven is the next test's): the file's
+    card is Case 7's, the same controller scored the same way."""
     spec = tmp_path / "mine.json"
     spec.write_text((find_root() / "lib/resetlab/paper/data/specs/case7.json").read_text()
                     .replace('"name": "Case 7"', '"name": "mine"'))
-    assert scorecard_cli.main([str(spec), "--quick", "--out", str(tmp_path / "out")]) == 0
+    assert scorecard_cli.main([str(spec), "--cases", "7", "--quick",
+                               "--out", str(tmp_path / "out")]) == 0
     out = capsys.readouterr().out
-    assert "Case 1" in out and "mine" in out
+    assert "Case 7" in out and "mine" in out and "Case 1" not in out
     with (tmp_path / "out/results/scorecard_cards.csv").open() as fh:
         rows = list(csv.DictReader(fh))
-    assert {r["controller"] for r in rows} == {f"Case {k}" for k in range(1, 8)} | {"mine"}
+    assert [r["controller"] for r in rows if r["quantity"] == "omega_b"] == ["Case 7", "mine"]
     mine = {r["quantity"]: r["value"] for r in rows if r["controller"] == "mine"}
     case7 = {r["quantity"]: r["value"] for r in rows if r["controller"] == "Case 7"}
     assert mine == case7  # the same controller, scored the same way (repr of every value)
@@ -446,6 +449,42 @@ def test_command_line_scores_a_file_beside_the_cases(tmp_path, capsys):
     bad.write_text(spec.read_text().replace('"f_i_hz"', '"f_i_rad"'))
     assert scorecard_cli.main([str(bad), "--quick", "--out", str(tmp_path / "out2")]) == 2
     assert "tracking.f_i_rad: unknown field (did you mean 'f_i_hz'?" in capsys.readouterr().out
+
+
+def test_command_line_scores_beside_the_cases_it_is_given(monkeypatch, tmp_path, capsys):
+    """The cases the command passes on (all seven by default, else --cases in the paper's
+    order); the scoring itself is the test above's and the scorecard notebook's."""
+    asked = []
+
+    def record(specs, *, cases, quick, map):  # noqa: A002
+        asked.append(scorecard._paper_cases(cases))
+        raise UnstableLoopError("recorded")  # a user error: ends the command with 2
+
+    monkeypatch.setattr(scorecard_cli, "score_beside_cases", record)
+    spec = str(find_root() / "lib/resetlab/paper/data/specs/case7.json")
+    for extra in ([], ["--cases", "7,1,3"]):
+        assert scorecard_cli.main([spec, *extra, "--out", str(tmp_path)]) == 2
+    assert asked == [[1, 2, 3, 4, 5, 6, 7], [1, 3, 7]]
+    for bad, says in (("8", "give paper cases of 1-7"), ("1,1", "each case once"),
+                      ("", "give paper cases of 1-7"), ("1;2", "give paper cases of 1-7")):
+        with pytest.raises(SystemExit) as stop:
+            scorecard_cli.main([spec, "--cases", bad])
+        assert stop.value.code == 2
+        assert f"argument --cases: {bad!r}: {says}" in capsys.readouterr().err
+    assert len(asked) == 2  # refused before anything is scored
+
+
+@pytest.mark.parametrize("cases, error, match", [
+    ([8], ValueError, r"cases must be paper cases of 1-7; got \[8\] \(8 is not one\)"),
+    ([1, 1], ValueError, r"cases must name each case once; got \[1, 1\]"),
+    ("17", TypeError, "cases must be a sequence of int"),
+    ([1.0], TypeError, "cases must be a sequence of int"),
+    ([True], TypeError, "cases must be a sequence of int"),
+    ((), ValueError, "nothing to score"),
+])
+def test_bad_cases_are_named(cases, error, match):
+    with pytest.raises(error, match=match):
+        scorecard.score_beside_cases(cases=cases)
 
 
 # -- the scorecard notebook: its controller file and its targets --------------------------------

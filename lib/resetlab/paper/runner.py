@@ -30,7 +30,10 @@ What papermill does not do, the runner does:
   ``choices``; for a list ``length`` (``n`` or ``(lo, hi)``), ``unique``,
   ``increasing`` and ``item=allowed(...)`` for each item; for a string
   ``pattern`` (a regular expression the whole string matches, ``what`` saying
-  it in words) or ``path=True`` (any path). A float, and every float of a list,
+  it in words), ``path=True`` (any path), ``file=True`` or ``folder=True``
+  (``""``, the notebook's own default, or an existing file or folder, a relative
+  path taken from the checkout, where the kernel runs: a missing input is refused
+  before the kernel starts). A float, and every float of a list,
   must also be finite. The cell, not the notebook's metadata, holds them: the
   range is read where the default is written and changed with it (a default
   outside its own range fails the tests), Jupyter shows it to whoever edits the
@@ -369,6 +372,10 @@ class Allowed:
     path : bool
         A string is a path: any string without a NUL character (whether it exists is the
         notebook's to say).
+    file, folder : bool
+        A string is ``""`` (the notebook's default) or a path, as ``path``, of an existing
+        file (folder); a relative path is taken from the checkout, the kernel's working
+        directory.
     """
 
     min: float | str | None = None
@@ -383,6 +390,8 @@ class Allowed:
     pattern: str | None = None
     what: str | None = None
     path: bool = False
+    file: bool = False
+    folder: bool = False
 
     def references(self) -> list[str]:
         """The other parameters a bound names.
@@ -407,7 +416,7 @@ class Allowed:
                 and (self.max is not None or self.below is not None))
 
 
-_FLAGS = ("unique", "increasing", "path")
+_FLAGS = ("unique", "increasing", "path", "file", "folder")
 _BOUNDS = ("min", "max", "above", "below")
 
 
@@ -498,8 +507,11 @@ def _fits(allowed: Allowed, base: tuple, where: str) -> None:
     if kind is not list and (allowed.length or allowed.unique or allowed.increasing
                              or allowed.item):
         wrong.append("length, unique, increasing or item")
-    if kind is not str and (allowed.pattern or allowed.what or allowed.path):
-        wrong.append("pattern, what or path")
+    if kind is not str and (allowed.pattern or allowed.what or allowed.path or allowed.file
+                            or allowed.folder):
+        wrong.append("pattern, what, path, file or folder")
+    if allowed.file and allowed.folder:
+        raise ValueError(f"{where}: allowed(...) gives file and folder; a path is one of them")
     if wrong:
         raise ValueError(f"{where}: allowed(...) gives {' and '.join(wrong)}, which a "
                          f"{_describe_kinds((base,))} does not take")
@@ -539,6 +551,9 @@ def _describe_allowed(allowed: Allowed | None, base: tuple, refs: Mapping[str, A
         words = a.what or f"a string matching {a.pattern!r}"
     if a.path:
         words = "a path (any string without a NUL character)"
+    for flag in ("file", "folder"):
+        if getattr(a, flag):
+            words = f"'' or an existing {flag} (a relative path from the checkout)"
     if kind is list:
         if a.length is not None:
             lo, hi = a.length
@@ -579,8 +594,13 @@ def _broken(value: Any, allowed: Allowed | None, base: tuple, refs: Mapping[str,
     if kind is str:
         if a.pattern is not None and re.fullmatch(a.pattern, value) is None:
             return ""
-        if a.path and "\x00" in value:
+        if (a.path or a.file or a.folder) and "\x00" in value:
             return ""
+        if (a.file or a.folder) and value:
+            where = find_root() / value  # an absolute value stays itself
+            if not (where.is_file() if a.file else where.is_dir()):
+                return (f"no such {'file' if a.file else 'folder'} {where.resolve()}"
+                        + ("" if Path(value).is_absolute() else f", relative to {find_root()}"))
     if kind is list:
         if a.length is not None and not a.length[0] <= len(value) <= a.length[1]:
             return f"it has {len(value)}"

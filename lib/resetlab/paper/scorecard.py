@@ -108,6 +108,7 @@ __all__ = [
     "scorecard_table",
     "write_scorecards_csv",
     "check_cards",
+    "PAPER_CASES",
     "score_beside_cases",
     "DEFAULT_SPEC",
     "DEFAULT_SPEC_ARTEFACT",
@@ -1012,18 +1013,27 @@ def default_spec_rows(card: Scorecard, out_dir: Path | str) -> list:
 
 
 # -- the paper's cases beside --------------------------------------------------------------------
-def score_beside_cases(specs: Sequence[Path | str] = (), *, quick: bool = False,
+#: The paper's cases a controller is scored beside (all seven unless fewer are asked for).
+PAPER_CASES = (1, 2, 3, 4, 5, 6, 7)
+
+
+def score_beside_cases(specs: Sequence[Path | str] = (), *,
+                       cases: Sequence[int] = PAPER_CASES, quick: bool = False,
                        map: Callable = builtins.map) -> dict[str, Scorecard]:  # noqa: A002
-    """Cards of the paper's Cases 1-7 and of each controller file, in that order.
+    """Cards of the paper's cases (by default 1-7) and of each controller file, in that order.
 
     Parameters
     ----------
     specs : sequence of path
         Controller files (:func:`resetlab.paper.spec.load_spec`), each built on the
         calibrated stage. A file whose ``name`` is a paper case's (``"Case 7"``) is
-        told apart by its file name (``"Case 7 (case7.json)"``); two files whose cards
-        would have one name are refused (the cards are keyed by it: one would overwrite
-        the other).
+        told apart by its file name (``"Case 7 (case7.json)"``), whether that case is
+        scored or not; two files whose cards would have one name are refused (the cards
+        are keyed by it: one would overwrite the other).
+    cases : sequence of int
+        The paper's cases scored beside the files, each of 1-7 once; their cards come
+        first, in the paper's order. A paper case costs as much as a file (a full card
+        takes seconds), so fewer cases score a file sooner.
     quick : bool
         The notebooks' quick grids (see :func:`score`).
     map : callable
@@ -1036,13 +1046,22 @@ def score_beside_cases(specs: Sequence[Path | str] = (), *, quick: bool = False,
 
     Raises
     ------
+    TypeError
+        If ``cases`` is not a sequence of int.
+    ValueError
+        If a case is not one of 1-7 or is given twice, or there is nothing to score (no
+        case and no file).
     resetlab.paper.spec.SpecError, resetlab.paper.spec.SpecTypeError
         If a file is not a valid controller (naming the field), or two files give their
         cards one name (field ``name``, naming both files); before any loop is built.
     resetlab.loop.UnstableLoopError
         If a controller's base-linear loop is unstable on the stage.
     """
-    cases = [f"Case {k}" for k in range(1, 8)]
+    scored = _paper_cases(cases)
+    if not scored and not specs:
+        raise ValueError("cases=() and no controller file: nothing to score; give a case of "
+                         "1-7 or a file")
+    cases = [f"Case {k}" for k in PAPER_CASES]  # a file is told apart from each of them
     named: dict[str, tuple[Path, object]] = {}  # card name -> (file, spec), in file order
     read_from: dict[str, Path] = {}  # spec name -> the file it was read from
     for path in specs:
@@ -1060,9 +1079,24 @@ def score_beside_cases(specs: Sequence[Path | str] = (), *, quick: bool = False,
             raise SpecError("name", f"the card {name!r} is also the card of "
                                     f"{named[name][0]}: rename one", str(path))
         named[name] = (Path(path), spec)
-    loops = {name: paper_spec(k).loop() for k, name in enumerate(cases, start=1)}
+    loops = {f"Case {k}": paper_spec(k).loop() for k in scored}
     loops.update({name: spec.loop() for name, (_, spec) in named.items()})
     return {name: score(loop, quick=quick, map=map) for name, loop in loops.items()}
+
+
+def _paper_cases(cases: object) -> list[int]:
+    """``cases`` checked: distinct paper cases of 1-7, in the paper's order."""
+    if isinstance(cases, str | bytes) or not isinstance(cases, Sequence) or not all(
+            isinstance(k, numbers.Integral) and not isinstance(k, bool) for k in cases):
+        raise TypeError(f"cases must be a sequence of int (paper cases of 1-7); got "
+                        f"{describe(cases)}")
+    bad = [int(k) for k in cases if k not in PAPER_CASES]
+    if bad:
+        raise ValueError(f"cases must be paper cases of 1-7; got {list(cases)} ({bad[0]} is "
+                         "not one)")
+    if len(set(cases)) != len(cases):
+        raise ValueError(f"cases must name each case once; got {list(cases)}")
+    return sorted(int(k) for k in cases)
 
 
 if __name__ == "__main__":  # the command line lives in scorecard_cli, on this module's names

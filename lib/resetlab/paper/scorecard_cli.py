@@ -1,8 +1,9 @@
 """The scorecard's command line: score controller files beside the paper's seven cases.
 
 ``python -m resetlab.paper.scorecard SPEC.json [...] [--out DIR] [--workers N | --scheduler
-ADDRESS] [--quick]`` (or ``python -m resetlab.paper.scorecard_cli``): each controller file
-(:mod:`resetlab.paper.spec`) scored beside Cases 1-7 on the calibrated stage
+ADDRESS] [--cases K,K,...] [--quick]`` (or ``python -m resetlab.paper.scorecard_cli``): each
+controller file (:mod:`resetlab.paper.spec`) scored beside Cases 1-7 (or the cases
+``--cases`` names) on the calibrated stage
 (:func:`resetlab.paper.scorecard.score_beside_cases`), the side-by-side table printed, and
 ``<DIR>/results/scorecard_cards.csv`` and ``<DIR>/figures/scorecard_cards.png`` (and
 ``.pdf``) written; ``DIR`` defaults to ``build/runs/scorecard``. The plant variations of
@@ -16,6 +17,7 @@ where it can be told then (:func:`resetlab.paper.runner.run_command`).
 
 from __future__ import annotations
 
+import argparse
 import contextlib
 from collections.abc import Sequence
 from pathlib import Path
@@ -26,7 +28,7 @@ from ..sweep import executor
 from .figures import scorecard_figure
 from .results import find_root
 from .runner import CommandParser, UsageError, checking_arguments, run_command
-from .scorecard import score_beside_cases, scorecard_table, write_scorecards_csv
+from .scorecard import PAPER_CASES, score_beside_cases, scorecard_table, write_scorecards_csv
 from .spec import SpecError, SpecTypeError, load_spec
 
 __all__ = ["main"]
@@ -41,7 +43,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ----------
     argv : sequence of str, optional
         The arguments (default ``sys.argv[1:]``): ``SPEC.json ... [--out DIR] [--workers N |
-        --scheduler ADDRESS] [--quick]``.
+        --scheduler ADDRESS] [--cases K,K,...] [--quick]``.
 
     Returns
     -------
@@ -54,7 +56,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     Raises
     ------
     SystemExit
-        With status 2 for arguments argparse refuses (one line), and 0 for ``--help``.
+        With status 2 for arguments argparse refuses (one line; ``--cases`` naming a case
+        that is not one of 1-7, or one twice), and 0 for ``--help``.
     """
     return run_command(PROG, _score, argv, user_errors=(SpecError, SpecTypeError,
                                                         UnstableLoopError))
@@ -67,6 +70,8 @@ def _score(argv: Sequence[str]) -> int:
     p.add_argument("--workers", type=int, default=None,
                    help="local Dask workers (default 1: no Dask)")
     p.add_argument("--scheduler", default=None, help="address of a running Dask scheduler")
+    p.add_argument("--cases", type=_cases, default=PAPER_CASES, metavar="K,K,...",
+                   help="the paper's cases to score beside, e.g. 1,7 (default 1-7)")
     p.add_argument("--quick", action="store_true", help="the notebooks' quick grids")
     args = p.parse_args(argv)
     if args.workers is not None and args.workers < 1:
@@ -94,7 +99,8 @@ def _score(argv: Sequence[str]) -> int:
         except ConnectionError as exc:  # no scheduler answers at the address
             raise UsageError(f"{option}: {exc}") from exc
         try:
-            cards = score_beside_cases(args.specs, quick=args.quick, map=mapper)
+            cards = score_beside_cases(args.specs, cases=args.cases, quick=args.quick,
+                                       map=mapper)
         except (SpecError, SpecTypeError, UnstableLoopError) as exc:
             print(f"scorecard: {exc}")
             raise
@@ -103,6 +109,20 @@ def _score(argv: Sequence[str]) -> int:
     for path in save_figure(scorecard_figure(cards), out, "scorecard", "cards", close=True):
         print(path)
     return 0
+
+
+def _cases(text: str) -> tuple[int, ...]:
+    """``--cases``: paper cases of 1-7, comma-separated, each once."""
+    try:
+        cases = tuple(int(k) for k in text.split(","))
+    except ValueError:
+        cases = ()
+    if not cases or any(k not in PAPER_CASES for k in cases):
+        raise argparse.ArgumentTypeError(f"{text!r}: give paper cases of 1-7, comma-separated "
+                                         "(1,7)")
+    if len(set(cases)) != len(cases):
+        raise argparse.ArgumentTypeError(f"{text!r}: each case once")
+    return cases
 
 
 if __name__ == "__main__":
