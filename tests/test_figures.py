@@ -68,6 +68,7 @@ def test_save_figure_writes_png_and_pdf_and_keeps_the_figure_open(tmp_path):
     assert not plt.fignum_exists(fig.number)
 
 
+@pytest.mark.slow
 def test_save_figure_draws_each_format_once_and_writes_savefig_s_bytes(tmp_path):
     def figure():
         fig, (ax_m, ax_p) = plotting.bode_axes("t")
