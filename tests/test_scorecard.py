@@ -18,6 +18,7 @@ import re
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
+from matplotlib.colors import to_rgb
 from matplotlib.figure import Figure
 from numpy.testing import assert_allclose
 
@@ -361,6 +362,9 @@ def test_figure(cards_quick):
         # the paper's cases as circles (Case 7, shaped, hollow), any other card a diamond
         markers = [(x.get_marker(), x.get_markerfacecolor()) for x in fig.axes[0].lines[:3]]
         assert [m for m, _ in markers] == ["o", "o", "D"] and markers[1][1] == "none"
+        # beside two paper cases as beside seven, the other cards take colours of their own
+        paper = [to_rgb(figures.case_style(k)["color"]) for k in range(1, 8)]
+        assert to_rgb(fig.axes[0].lines[2].get_color()) not in paper
         # the Table VII panel's legend sits below every curve
         ax = fig.axes[8]
         fig.canvas.draw()
@@ -368,6 +372,17 @@ def test_figure(cards_quick):
         assert all(np.min(x.get_ydata()) > box.y1 for x in ax.lines)
     finally:
         plt.close(fig)
+
+
+def test_other_cards_keep_clear_of_the_paper_s_colours():
+    names = [f"Case {k}" for k in range(1, 8)] + [f"file {i}" for i in range(8)]
+    styles = figures._score_styles(names)
+    paper, other = [to_rgb(s["color"]) for s in styles[:7]], styles[7:]
+    assert [s["marker"] for s in other] == ["D"] * 8
+    assert [s["color"] for s in other[:2]] == ["C7", "C8"]  # the scorecard's Cases 8 and 9
+    assert not {to_rgb(s["color"]) for s in other} & set(paper)
+    assert len({s["color"] for s in other[:6]}) == 6  # six files told apart
+    assert figures._score_styles(["Case 7", "mine"])[1]["color"] == "C7"  # however many cases
 
 
 @pytest.mark.slow

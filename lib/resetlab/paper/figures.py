@@ -912,16 +912,33 @@ _SCORE_PANELS = (
     ("robust_worst_gm", "worst GM over plant variations [dB]", 6.0))
 
 
-def _score_style(name: str, i: int) -> dict:
-    """Marker style of a card: a card named like a paper case ("case 3", "Case 3", "3") takes
-    its colour and a circle (Cases 6 and 7, the shaped ones, hollow), any other ``C<i>`` and
-    a diamond, so that the controllers scored beside the paper's stand out."""
+#: Colours of the cards that are not paper cases, in turn: none of them the paper's hues.
+_OTHER_CARDS = ("C7", "C8", "C9", "C6", "C5", "C3")
+
+
+def _paper_case_of(name: str) -> int | None:
+    """The paper case a card's name names ("case 3", "Case 3", "3"), else None."""
     digits = name.lower().removeprefix("case").strip()
-    if digits.isdigit() and 1 <= int(digits) <= 7:
-        k = int(digits)
-        colour = case_style(k)["color"]
-        return {"color": colour, "mfc": "none" if k in (6, 7) else colour, "marker": "o"}
-    return {"color": f"C{i % 10}", "mfc": f"C{i % 10}", "marker": "D"}
+    return int(digits) if digits.isdigit() and 1 <= int(digits) <= 7 else None
+
+
+def _score_styles(names: Sequence[str]) -> list[dict]:
+    """Marker style of each card: a card named like a paper case takes its colour and a
+    circle (Cases 6 and 7, the shaped ones, hollow), any other a diamond of the next colour of
+    :data:`_OTHER_CARDS`, so that the controllers scored beside the paper's stand out, however
+    many paper cases are scored."""
+    styles, others = [], 0
+    for name in names:
+        k = _paper_case_of(name)
+        if k is None:
+            colour = _OTHER_CARDS[others % len(_OTHER_CARDS)]
+            others += 1
+            styles.append({"color": colour, "mfc": colour, "marker": "D"})
+        else:
+            colour = case_style(k)["color"]
+            styles.append({"color": colour, "mfc": "none" if k in (6, 7) else colour,
+                           "marker": "o"})
+    return styles
 
 
 def scorecard_figure(cards: Mapping[str, object]):
@@ -952,7 +969,7 @@ def scorecard_figure(cards: Mapping[str, object]):
     """
     cards = check_cards(cards)
     names = list(cards)
-    styles = [_score_style(n, i) for i, n in enumerate(names)]
+    styles = _score_styles(names)
     rows = {n: {r.quantity: r.value for r in c.rows()} for n, c in cards.items()}
     fig, axes = plt.subplots(3, 3, figsize=(11.0, 8.5))
     for ax, (q, title, bound) in zip(axes.flat, _SCORE_PANELS, strict=False):
@@ -1090,9 +1107,9 @@ def design_front(front: Sequence[Mapping[str, float]], marked: Mapping[str, Mapp
     others = iter(("D", "*", "P", "X", "s"))
     styles = {}
     for name in marked:
-        digits = name.lower().removeprefix("case").strip()
-        if digits.isdigit() and 1 <= int(digits) <= 7:
-            styles[name] = {"marker": "o", "edgecolors": [case_style(int(digits))["color"]],
+        k = _paper_case_of(name)
+        if k is not None:
+            styles[name] = {"marker": "o", "edgecolors": [case_style(k)["color"]],
                             "s": 60}
         else:
             mk = next(others, "D")
