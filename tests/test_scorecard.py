@@ -374,14 +374,33 @@ def test_figure(cards_quick):
         plt.close(fig)
 
 
+def _lab(colour) -> np.ndarray:
+    """CIELAB (D65) of a matplotlib colour: sRGB decoded, to XYZ, to L*a*b* (the CIE's
+    formulas, written here: matplotlib has no colour-difference measure)."""
+    c = np.array(to_rgb(colour))
+    linear = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    xyz = np.array([[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722],
+                    [0.0193, 0.1192, 0.9505]]) @ linear / np.array([0.95047, 1.0, 1.08883])
+    f = np.where(xyz > (6 / 29) ** 3, np.cbrt(xyz), xyz / (3 * (6 / 29) ** 2) + 4 / 29)
+    return np.array([116 * f[1] - 16, 500 * (f[0] - f[1]), 200 * (f[1] - f[2])])
+
+
 def test_other_cards_keep_clear_of_the_paper_s_colours():
-    names = [f"Case {k}" for k in range(1, 8)] + [f"file {i}" for i in range(8)]
+    """Every colour a card that is not a paper case takes is at least 30 (CIE76 Delta E) from
+    every paper case's: matplotlib's green C2 beside Case 7's green (19.7) and its olive C8
+    beside Case 5's (26.5) are hard to tell apart in the figure's Table VII panel."""
+    # the formulas give the published L*a*b* of sRGB red and white (to the matrix's rounding)
+    assert_allclose(_lab("red"), [53.24, 80.09, 67.20], atol=0.05)
+    assert_allclose(_lab("white"), [100.0, 0.0, 0.0], atol=0.02)
+    # the measure sees the clash that was seen: C2 beside Case 7, under the bound
+    assert 19.0 < np.linalg.norm(_lab("C2") - _lab(figures.case_style(7)["color"])) < 30.0
+    names = [f"Case {k}" for k in range(1, 8)] + [f"file {i}" for i in range(6)]
     styles = figures._score_styles(names)
-    paper, other = [to_rgb(s["color"]) for s in styles[:7]], styles[7:]
-    assert [s["marker"] for s in other] == ["D"] * 8
-    assert [s["color"] for s in other[:2]] == ["C7", "C8"]  # the scorecard's Cases 8 and 9
-    assert not {to_rgb(s["color"]) for s in other} & set(paper)
-    assert len({s["color"] for s in other[:6]}) == 6  # six files told apart
+    paper, other = [s["color"] for s in styles[:7]], styles[7:]
+    assert [s["marker"] for s in other] == ["D"] * 6
+    assert len({s["color"] for s in other[:5]}) == 5  # five files told apart
+    assert min(np.linalg.norm(_lab(o["color"]) - _lab(p)) for o in other for p in paper) >= 30
+    assert other[0]["color"] == "C7"  # the scorecard's Case 8, grey as before
     assert figures._score_styles(["Case 7", "mine"])[1]["color"] == "C7"  # however many cases
 
 
@@ -472,7 +491,7 @@ def test_command_line_scores_beside_the_cases_it_is_given(monkeypatch, tmp_path,
     asked = []
 
     def record(specs, *, cases, quick, map):  # noqa: A002
-        asked.append(scorecard._paper_cases(cases))
+        asked.append(list(cases))
         raise UnstableLoopError("recorded")  # a user error: ends the command with 2
 
     monkeypatch.setattr(scorecard_cli, "score_beside_cases", record)
@@ -480,8 +499,10 @@ def test_command_line_scores_beside_the_cases_it_is_given(monkeypatch, tmp_path,
     for extra in ([], ["--cases", "7,1,3"]):
         assert scorecard_cli.main([spec, *extra, "--out", str(tmp_path)]) == 2
     assert asked == [[1, 2, 3, 4, 5, 6, 7], [1, 3, 7]]
-    for bad, says in (("8", "give paper cases of 1-7"), ("1,1", "each case once"),
-                      ("", "give paper cases of 1-7"), ("1;2", "give paper cases of 1-7")):
+    for bad, says in (("8", "cases must be paper cases of 1-7; got [8] (8 is not one)"),
+                      ("1,1", "cases must name each case once; got [1, 1]"),
+                      ("", "give paper cases of 1-7, comma-separated"),
+                      ("1;2", "give paper cases of 1-7, comma-separated")):
         with pytest.raises(SystemExit) as stop:
             scorecard_cli.main([spec, "--cases", bad])
         assert stop.value.code == 2

@@ -912,8 +912,9 @@ _SCORE_PANELS = (
     ("robust_worst_gm", "worst GM over plant variations [dB]", 6.0))
 
 
-#: Colours of the cards that are not paper cases, in turn: none of them the paper's hues.
-_OTHER_CARDS = ("C7", "C8", "C9", "C6", "C5", "C3")
+#: Colours of the cards that are not paper cases, in turn: grey, cyan, black, pink, brown, each
+#: far from every paper case's colour (tests/test_scorecard.py measures how far).
+_OTHER_CARDS = ("C7", "C9", "k", "C6", "C5")
 
 
 def _paper_case_of(name: str) -> int | None:

@@ -597,10 +597,11 @@ def _broken(value: Any, allowed: Allowed | None, base: tuple, refs: Mapping[str,
         if (a.path or a.file or a.folder) and "\x00" in value:
             return ""
         if (a.file or a.folder) and value:
-            where = find_root() / value  # an absolute value stays itself
+            root = find_root()
+            where = root / value  # an absolute value stays itself
             if not (where.is_file() if a.file else where.is_dir()):
                 return (f"no such {'file' if a.file else 'folder'} {where.resolve()}"
-                        + ("" if Path(value).is_absolute() else f", relative to {find_root()}"))
+                        + ("" if Path(value).is_absolute() else f", relative to {root}"))
     if kind is list:
         if a.length is not None and not a.length[0] <= len(value) <= a.length[1]:
             return f"it has {len(value)}"

@@ -109,6 +109,7 @@ __all__ = [
     "write_scorecards_csv",
     "check_cards",
     "PAPER_CASES",
+    "check_cases",
     "score_beside_cases",
     "DEFAULT_SPEC",
     "DEFAULT_SPEC_ARTEFACT",
@@ -1057,11 +1058,11 @@ def score_beside_cases(specs: Sequence[Path | str] = (), *,
     resetlab.loop.UnstableLoopError
         If a controller's base-linear loop is unstable on the stage.
     """
-    scored = _paper_cases(cases)
+    scored = check_cases(cases)
     if not scored and not specs:
         raise ValueError("cases=() and no controller file: nothing to score; give a case of "
                          "1-7 or a file")
-    cases = [f"Case {k}" for k in PAPER_CASES]  # a file is told apart from each of them
+    case_names = [f"Case {k}" for k in PAPER_CASES]  # a file is told apart from each of them
     named: dict[str, tuple[Path, object]] = {}  # card name -> (file, spec), in file order
     read_from: dict[str, Path] = {}  # spec name -> the file it was read from
     for path in specs:
@@ -1074,7 +1075,8 @@ def score_beside_cases(specs: Sequence[Path | str] = (), *,
                 "controller scored needs a name of its own (the cards are keyed by it, one "
                 "would overwrite the other); rename one", str(path))
         read_from[spec.name] = Path(path)
-        name = spec.name if spec.name not in cases else f"{spec.name} ({Path(path).name})"
+        name = (spec.name if spec.name not in case_names
+                else f"{spec.name} ({Path(path).name})")
         if name in named:  # a name of the form "Case 7 (case7.json)" given literally
             raise SpecError("name", f"the card {name!r} is also the card of "
                                     f"{named[name][0]}: rename one", str(path))
@@ -1084,8 +1086,26 @@ def score_beside_cases(specs: Sequence[Path | str] = (), *,
     return {name: score(loop, quick=quick, map=map) for name, loop in loops.items()}
 
 
-def _paper_cases(cases: object) -> list[int]:
-    """``cases`` checked: distinct paper cases of 1-7, in the paper's order."""
+def check_cases(cases: object) -> list[int]:
+    """``cases`` checked: distinct paper cases of 1-7, returned in the paper's order.
+
+    Parameters
+    ----------
+    cases : sequence of int
+        Paper cases, each of :data:`PAPER_CASES` at most once (empty: none).
+
+    Returns
+    -------
+    list of int
+        The cases, sorted.
+
+    Raises
+    ------
+    TypeError
+        If ``cases`` is not a sequence of int.
+    ValueError
+        If a case is not one of 1-7 or is given twice.
+    """
     if isinstance(cases, str | bytes) or not isinstance(cases, Sequence) or not all(
             isinstance(k, numbers.Integral) and not isinstance(k, bool) for k in cases):
         raise TypeError(f"cases must be a sequence of int (paper cases of 1-7); got "

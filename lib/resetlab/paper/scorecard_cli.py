@@ -28,7 +28,13 @@ from ..sweep import executor
 from .figures import scorecard_figure
 from .results import find_root
 from .runner import CommandParser, UsageError, checking_arguments, run_command
-from .scorecard import PAPER_CASES, score_beside_cases, scorecard_table, write_scorecards_csv
+from .scorecard import (
+    PAPER_CASES,
+    check_cases,
+    score_beside_cases,
+    scorecard_table,
+    write_scorecards_csv,
+)
 from .spec import SpecError, SpecTypeError, load_spec
 
 __all__ = ["main"]
@@ -111,18 +117,17 @@ def _score(argv: Sequence[str]) -> int:
     return 0
 
 
-def _cases(text: str) -> tuple[int, ...]:
-    """``--cases``: paper cases of 1-7, comma-separated, each once."""
+def _cases(text: str) -> list[int]:
+    """``--cases``: paper cases of 1-7, comma-separated (checked by :func:`check_cases`)."""
     try:
-        cases = tuple(int(k) for k in text.split(","))
+        cases = [int(k) for k in text.split(",")]
     except ValueError:
-        cases = ()
-    if not cases or any(k not in PAPER_CASES for k in cases):
         raise argparse.ArgumentTypeError(f"{text!r}: give paper cases of 1-7, comma-separated "
-                                         "(1,7)")
-    if len(set(cases)) != len(cases):
-        raise argparse.ArgumentTypeError(f"{text!r}: each case once")
-    return cases
+                                         "(1,7)") from None
+    try:
+        return check_cases(cases)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"{text!r}: {exc}") from None
 
 
 if __name__ == "__main__":
