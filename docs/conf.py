@@ -23,10 +23,12 @@ The local extensions (``_ext/``): ``resetlab_api`` (the API pages; a reference t
 it is re-exported or imported, ``resetlab.ResetLoop``, resolves to its definition's page),
 ``resetlab_external`` (a reference to another project's name, ``scipy.optimize.least_squares``
 or a base class ``argparse.ArgumentParser``, becomes a link to that project's documentation,
-made offline from its URL scheme), ``resetlab_mathml`` (formulas as MathML) and
-``resetlab_strict`` (after a build with warnings the next one rereads every page, so that an
-incremental build cannot pass them). No ``nitpick_ignore``: nothing is left unresolved on
-purpose, and a name that resolves nowhere, of this project or another, fails the build.
+made offline from its URL scheme), ``resetlab_mathml`` (formulas as MathML),
+``resetlab_numpydoc`` (numpydoc's docstring template compiled once per build, not once per
+docstring) and ``resetlab_strict`` (after a build with warnings the next one rereads every
+page, so that an incremental build cannot pass them). No ``nitpick_ignore``: nothing is left
+unresolved on purpose, and a name that resolves nowhere, of this project or another, fails the
+build.
 """
 
 from __future__ import annotations
@@ -64,6 +66,7 @@ extensions = [
     "sphinx.ext.autodoc",
     "sphinx.ext.autosummary",
     "numpydoc",
+    "resetlab_numpydoc",
     "myst_nb",
     "resetlab_api",
     "resetlab_external",

@@ -29,6 +29,7 @@ namespace, in a temporary working folder.
 from __future__ import annotations
 
 import html.parser
+import importlib
 import json
 import os
 import re
@@ -222,6 +223,33 @@ def test_make_docs_is_the_strict_build():
                                "$(ROOT)/docs $(BUILD)/docs")
     assert re.search(r"^\.PHONY:.*\bdocs\b", text, re.M)
 
+
+
+@pytest.mark.slow  # every public docstring rendered four times (seconds)
+def test_numpydoc_with_its_template_kept_renders_as_numpydoc(monkeypatch):
+    """docs/_ext/resetlab_numpydoc.py: numpydoc's get_doc_object with the template compiled
+    once gives numpydoc's own text for every public class and function of resetlab, called as
+    numpydoc's signature handler calls it and as its docstring handler does (with the
+    docstring's lines), and compiles the template once."""
+    import inspect
+
+    from numpydoc import docscrape_sphinx as ds
+
+    import resetlab
+
+    monkeypatch.syspath_prepend(str(DOCS / "_ext"))
+    kept = importlib.import_module("resetlab_numpydoc")
+    objects = [getattr(resetlab, n) for n in resetlab.__all__]
+    objects = [o for o in objects if inspect.isclass(o) or inspect.isfunction(o)]
+    assert len(objects) > 50
+    for obj in objects:
+        what = "class" if inspect.isclass(obj) else "function"
+        doc = inspect.getdoc(obj) or ""
+        for args, config in (((obj,), {"show_class_members": False}),
+                             ((obj, what, doc), {"show_class_members": True})):
+            assert (str(kept.get_doc_object(*args, config=dict(config)))
+                    == str(ds.get_doc_object(*args, config=dict(config)))), obj
+    assert kept.template() is kept.template()
 
 # -- every public name has a page ---------------------------------------------------------------
 
