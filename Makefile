@@ -52,7 +52,9 @@ DESIGN_FILES := $(foreach f,case8.json case7_constrained.json search.json front.
   $(DESIGNS)/$(f))
 # The tests on every core (pytest-xdist). The fast inner loop leaves out what runs notebooks,
 # a browser or a cluster, and every test of a tenth of a second or more; it runs in
-# one process (two workers would each pay the imports and first calls it is made of).
+# one process (two workers would each pay the imports and first calls it is made of), without
+# pytest's log capture (no test reads a captured log; its handler around each of the ~5,700
+# phases was 1.5 s of about 25).
 TEST_WORKERS ?= auto
 FAST := not notebook and not browser and not cluster and not slow
 
@@ -120,7 +122,7 @@ test: $(STAMP)
 	cd $(ROOT) && $(PY) -m pytest -n $(TEST_WORKERS)
 
 test-fast: $(STAMP)
-	cd $(ROOT) && $(PY) -m pytest -m '$(FAST)' -q
+	cd $(ROOT) && $(PY) -m pytest -m '$(FAST)' -q -p no:logging
 
 # The automatic design, seeded (the same files byte for byte on every run, whatever the
 # workers): the full search into designs/, then the quick one into designs/quick/ (the
