@@ -168,3 +168,34 @@ def test_rigid_body_mode_validation_and_round_trip(tmp_path):
         Mode(0.0, 0.0, -1.0)
     G = ModalPlant(1.0, 1e-4, 1e4, (Mode(0.0, 0.0, 1e5), Mode(1000.0, 0.05, 1.0)))
     assert rl.load_plant(rl.save_plant(G, tmp_path / "rigid.json")) == G
+
+
+def _realised_from_scratch(p: ModalPlant, order: int) -> ct.StateSpace:
+    """What realisation() computes, every part made here (python-control alone)."""
+    modal = ct.ss(sum((m._tf() for m in p.modes), ct.tf([0.0], [1.0])))
+    lag = ct.ss(ct.tf([p.omega_lag], [1.0, p.omega_lag]))
+    num, den = ct.pade(p.delay, order)
+    return ct.ss(ct.ss(ct.tf(num, den)) * ct.ss(p.gain * modal * lag))
+
+
+@pytest.mark.slow  # 64 realisations (half a second)
+def test_realisations_of_plant_variants_are_made_bit_for_bit_and_never_shared(plant):
+    """The parts kept between realisations (modal sum, lag, Pade) give the matrices made from
+    scratch bit for bit, for plants that share some parts and not others; each call hands out
+    a new object, so changing one changes no later realisation."""
+    first = plant.modes[0]
+    variants = [ModalPlant(plant.gain * g, plant.delay * d, plant.omega_lag,
+                           (Mode(first.omega * f, first.zeta, first.residue), *plant.modes[1:]))
+                for f in (1.0, 1.1) for d in (1.0, 0.8) for g in (1.0, 1.2)]
+    for p in variants + variants[::-1]:  # the second pass finds every part kept
+        for order in (12, 4):
+            got, want = p.realisation(order), _realised_from_scratch(p, order)
+            for name in "ABCD":
+                assert getattr(got, name).tobytes() == getattr(want, name).tobytes(), name
+    a, b = plant.realisation(), plant.realisation()
+    assert a is not b and a.A is not b.A
+    a.A[:] = 0.0
+    assert plant.realisation().A.tobytes() == _realised_from_scratch(plant, 12).A.tobytes()
+    u = plant.undelayed()
+    u.B[:] = 0.0
+    assert np.any(plant.undelayed().B != 0.0)

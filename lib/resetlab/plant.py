@@ -37,6 +37,7 @@ top of it, as a real sampled system would.
 
 from __future__ import annotations
 
+import functools
 import json
 import warnings
 from dataclasses import asdict, dataclass, field
@@ -82,6 +83,33 @@ def _short(x: float) -> str:
 #: Most modes plant data may hold: a model of measured data has a handful (the calibrated
 #: stage three); thousands would make every evaluation and realisation slow.
 _MAX_MODES = 64
+
+
+
+# -- the parts of a realisation, each made once per value ------------------------------------------
+# A study of plant variants (the scorecard's robustness grid: 125 plants from 5 modal sums and
+# 5 delays) or a search's evaluations realise the same parts again and again, and
+# python-control's transfer-function sums and conversions are most of a realisation's cost.
+# A part is the same computation on the same values whether made now or kept, so every
+# realisation is the same bit for bit. The kept parts are never handed out: a realisation is
+# a product of them, a new object.
+@functools.lru_cache(maxsize=256)
+def _modal_sum(modes: tuple[Mode, ...]) -> ct.StateSpace:
+    """The modal sum ``sum_i r_i w_i^2/(s^2 + 2 zeta_i w_i s + w_i^2)`` as a state space."""
+    return ct.ss(sum((m._tf() for m in modes), ct.tf([0.0], [1.0])))
+
+
+@functools.lru_cache(maxsize=256)
+def _lag(omega_lag: float) -> ct.StateSpace:
+    """The first-order lag ``w_a/(s + w_a)`` as a state space."""
+    return ct.ss(ct.tf([omega_lag], [1.0, omega_lag]))
+
+
+@functools.lru_cache(maxsize=256)
+def _pade(delay: float, order: int) -> ct.StateSpace:
+    """The Pade approximation of ``e^{-s delay}`` of ``order`` as a state space."""
+    num, den = ct.pade(delay, order)
+    return ct.ss(ct.tf(num, den))
 
 
 @dataclass(frozen=True)
@@ -190,8 +218,7 @@ class _DelayedResponse:
         g = self.undelayed()
         if self.delay == 0:
             return g
-        num, den = ct.pade(self.delay, order)
-        return ct.ss(ct.ss(ct.tf(num, den)) * g)
+        return ct.ss(_pade(self.delay, order) * g)
 
 
 @dataclass(frozen=True)
@@ -311,9 +338,7 @@ class ModalPlant(_DelayedResponse):
         control.StateSpace
             ``2 n_modes + 1`` states.
         """
-        modal = ct.ss(sum((m._tf() for m in self.modes), ct.tf([0.0], [1.0])))
-        lag = ct.ss(ct.tf([self.omega_lag], [1.0, self.omega_lag]))
-        return ct.ss(self.gain * modal * lag)
+        return ct.ss(self.gain * _modal_sum(self.modes) * _lag(self.omega_lag))
 
     def zeros(self) -> NDArray[np.complex128]:
         """Zeros of the modal sum (anti-resonances) [rad/s]; they interlace with the poles.
