@@ -1,6 +1,7 @@
 """Calibration speed: the inner loop's poles by the modal plant's own closed-loop state matrix
 (``resetlab.paper.calibration.inner_loop_poles``, what the fit evaluates at every step) against
-python-control's ``feedback`` of the plant's realisation and the NRC filter, in one process.
+python-control's ``feedback`` of the plant's realisation (made anew) and the NRC filter, in one
+process.
 
 The stored stage and the default start, the delay by its order-8 Pade approximation. The poles
 are checked equal (to 1e-9 of the largest); the module prints the times and the ratio.
@@ -19,9 +20,14 @@ PLANTS = (load_stage(), calibration.default_start())
 
 
 def _python_control(plant):
+    """The poles by python-control alone, every part made anew (as at a fit's new point: the
+    plant's own realisation keeps its parts for the same values)."""
     w_a = NRC_N * hz_to_rad(F_FIRST_RESONANCE_HZ)
     c_d = ct.ss(ct.tf([1.0 / plant.gain, -w_a / plant.gain], [1.0, w_a]))
-    return ct.feedback(plant.realisation(8), c_d).poles()
+    modal = ct.ss(sum((m._tf() for m in plant.modes), ct.tf([0.0], [1.0])))
+    lag = ct.ss(ct.tf([plant.omega_lag], [1.0, plant.omega_lag]))
+    pade = ct.ss(ct.tf(*ct.pade(plant.delay, 8)))
+    return ct.feedback(ct.ss(pade * ct.ss(plant.gain * modal * lag)), c_d).poles()
 
 
 @pytest.fixture(scope="module")
