@@ -53,8 +53,8 @@ DESIGN_FILES := $(foreach f,case8.json case7_constrained.json search.json front.
 # The tests on every core (pytest-xdist). The fast inner loop leaves out what runs notebooks,
 # a browser or a cluster, and every test of a tenth of a second or more; it runs in
 # one process (two workers would each pay the imports and first calls it is made of), without
-# pytest's log capture (no test reads a captured log; its handler around each of the ~5,700
-# phases was 1.5 s of about 25).
+# pytest's log capture (no test reads a captured log, and its handler wraps every phase of
+# every test).
 TEST_WORKERS ?= auto
 FAST := not notebook and not browser and not cluster and not slow
 

@@ -224,7 +224,6 @@ def test_make_docs_is_the_strict_build():
     assert re.search(r"^\.PHONY:.*\bdocs\b", text, re.M)
 
 
-
 @pytest.mark.slow  # every public docstring rendered four times (seconds)
 def test_numpydoc_with_its_template_kept_renders_as_numpydoc(monkeypatch):
     """docs/_ext/resetlab_numpydoc.py: numpydoc's get_doc_object with the template compiled
@@ -250,6 +249,7 @@ def test_numpydoc_with_its_template_kept_renders_as_numpydoc(monkeypatch):
             assert (str(kept.get_doc_object(*args, config=dict(config)))
                     == str(ds.get_doc_object(*args, config=dict(config)))), obj
     assert kept.template() is kept.template()
+
 
 # -- every public name has a page ---------------------------------------------------------------
 

@@ -85,7 +85,6 @@ def _short(x: float) -> str:
 _MAX_MODES = 64
 
 
-
 # -- the parts of a realisation, each made once per value ------------------------------------------
 # A study of plant variants (the scorecard's robustness grid: 125 plants from 5 modal sums and
 # 5 delays) or a search's evaluations realise the same parts again and again, and
@@ -94,9 +93,15 @@ _MAX_MODES = 64
 # realisation is the same bit for bit. The kept parts are never handed out: a realisation is
 # a product of them, a new object.
 @functools.lru_cache(maxsize=256)
+def _modal_tf(modes: tuple[Mode, ...]) -> ct.TransferFunction:
+    """The modal sum ``sum_i r_i w_i^2/(s^2 + 2 zeta_i w_i s + w_i^2)``."""
+    return sum((m._tf() for m in modes), ct.tf([0.0], [1.0]))
+
+
+@functools.lru_cache(maxsize=256)
 def _modal_sum(modes: tuple[Mode, ...]) -> ct.StateSpace:
-    """The modal sum ``sum_i r_i w_i^2/(s^2 + 2 zeta_i w_i s + w_i^2)`` as a state space."""
-    return ct.ss(sum((m._tf() for m in modes), ct.tf([0.0], [1.0])))
+    """The modal sum (:func:`_modal_tf`) as a state space."""
+    return ct.ss(_modal_tf(modes))
 
 
 @functools.lru_cache(maxsize=256)
@@ -348,8 +353,7 @@ class ModalPlant(_DelayedResponse):
         ndarray of complex
             The zeros in the s-plane [rad/s].
         """
-        num = sum((m._tf() for m in self.modes), ct.tf([0.0], [1.0]))
-        return np.asarray(ct.zeros(num))
+        return np.asarray(ct.zeros(_modal_tf(self.modes)))
 
     def interlaced(self) -> bool:
         """True when poles and zeros of the modal sum alternate (collocation, r_i > 0).
