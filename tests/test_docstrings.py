@@ -33,6 +33,7 @@ CORE_MODULES = (
     "resetlab._lazy",
     "resetlab._fingerprint",
     "resetlab._crossings",
+    "resetlab._brent",
     "resetlab._extras",
     "resetlab._files",
     "resetlab.lti",

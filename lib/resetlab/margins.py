@@ -11,7 +11,8 @@ first frequency where ``|T|`` leaves the ``+-band_db`` dB band.
 samples it either interpolates (magnitude in dB and unwrapped phase linear
 in ``log omega``: the route for measured responses) or, when the responses
 are given as callables, refines the bracketed crossing with Brent's method
-(the route for models). :func:`max_admissible_gain` applies the same
+(the route for models; a loop's crossover and phase crossovers side by side,
+one evaluation of the loop per step for all: :mod:`resetlab._brent`). :func:`max_admissible_gain` applies the same
 definitions to ``c L`` for many gains ``c`` at once (the tuning's inner
 loop). python-control's ``stability_margins`` is not used as the primary
 route because it takes no callable with a pure delay or reset harmonics and
@@ -29,6 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import brentq
 
+from ._brent import brentq_many
 from ._validate import as_frequencies, finite_scalar, numeric_array, positive_scalar
 from .signals import sign_changes
 from .units import db_to_mag, mag_to_db
@@ -265,26 +267,52 @@ def loop_margins(omega: ArrayLike, L: ArrayLike | Response, T: ArrayLike | Respo
     """
     w = _grid(omega)
     lv = _samples(w, L, "L")
-    wb = crossover(w, L if callable(L) else lv)
     ph = np.unwrap(np.angle(lv))
     x = np.log(w)
+    brackets = _phase_brackets(x, ph)
     if callable(L):
-        pm = float(np.angle(-complex(L(np.array([wb]))[0])))
+        wb, pm, crossings = _refined_crossings(w, L, lv, [k for _, k in brackets])
     else:
+        wb = crossover(w, lv)
         pm = _wrap(np.pi + float(np.interp(np.log(wb), x, ph)))
+        mag_db = mag_to_db(lv)
+        crossings = [(float(np.exp(x0)), float(db_to_mag(-np.interp(x0, x, mag_db))))
+                     for x0, _ in brackets]
     wpc, gm = np.nan, np.inf
-    mag_db = None if callable(L) else mag_to_db(lv)
-    for x0, k in _phase_brackets(x, ph):
-        if callable(L):  # Im L = 0 in the bracket, |L| there
-            at = _refine(lambda v: np.sin(np.angle(L(v))), w, k, 0.0)
-            g = 1.0 / abs(complex(L(np.array([at]))[0]))
-        else:
-            at = float(np.exp(x0))
-            g = float(db_to_mag(-np.interp(x0, x, mag_db)))
+    for at, g in crossings:
         if at > wb and g < gm:
             wpc, gm = at, g
     wc = None if T is None else bandwidth(w, T, band_db)
     return LoopMargins(float(wb), float(pm), float(gm), float(wpc), wc)
+
+
+def _refined_crossings(w: NDArray, L: Response, lv: NDArray, phase_ks: list[int]
+                       ) -> tuple[float, float, list[tuple[float, float]]]:
+    """``omega_b``, the phase margin and every phase crossover ``(omega, 1/|L|)`` of the
+    callable ``L``, each bracketed on the grid (``lv = L(w)``) and refined by Brent's method.
+
+    The brackets are refined side by side (:func:`resetlab._brent.brentq_many`): each step
+    evaluates ``L`` once at every bracket's point, and each root is the one
+    ``scipy.optimize.brentq`` finds on that bracket alone.
+    """
+    k0 = sign_changes(np.log(np.abs(lv)))
+    if k0.size == 0:
+        raise ValueError(f"|L| does not cross 0 dB on omega in [{w[0]:.4g}, {w[-1]:.4g}] "
+                         "rad/s; widen the grid")
+    ks = [int(k0[0]), *phase_ks]  # bracket 0: log|L| = 0; the others: Im L = 0
+    seen: dict[tuple[int, float], complex] = {}  # L at each bracket's points: a root is one
+
+    def f(v: NDArray, which: NDArray) -> NDArray:
+        lw = L(v)
+        seen.update(zip(zip(which.tolist(), v.tolist(), strict=True), lw.tolist(), strict=True))
+        return np.where(which == 0, np.log(np.abs(lw)), np.sin(np.angle(lw)))
+
+    roots = brentq_many(f, [w[k - 1] for k in ks], [w[k] for k in ks],
+                        [1e-12 * w[k] for k in ks], rtol=1e-14)
+    at_roots = [complex(seen[i, r]) for i, r in enumerate(roots)]
+    pm = float(np.angle(-at_roots[0]))
+    return roots[0], pm, [(r, 1.0 / abs(lr)) for r, lr in zip(roots[1:], at_roots[1:],
+                                                              strict=True)]
 
 
 def _wrap(angle: float) -> float:
