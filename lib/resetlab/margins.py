@@ -12,12 +12,13 @@ samples it either interpolates (magnitude in dB and unwrapped phase linear
 in ``log omega``: the route for measured responses) or, when the responses
 are given as callables, refines the bracketed crossing with Brent's method
 (the route for models; a loop's crossover and phase crossovers side by side,
-one evaluation of the loop per step for all: :mod:`resetlab._brent`). :func:`max_admissible_gain` applies the same
-definitions to ``c L`` for many gains ``c`` at once (the tuning's inner
-loop). python-control's ``stability_margins`` is not used as the primary
-route because it takes no callable with a pure delay or reset harmonics and
-reports the margins of every crossing rather than these definitions; the
-tests hold this module against it on rational loops.
+one evaluation of the loop per step for all: :mod:`resetlab._brent`).
+:func:`max_admissible_gain` applies the same definitions to ``c L`` for many
+gains ``c`` at once (the tuning's inner loop). python-control's
+``stability_margins`` is not used as the primary route because it takes no
+callable with a pure delay or reset harmonics and reports the margins of
+every crossing rather than these definitions; the tests hold this module
+against it on rational loops.
 """
 
 from __future__ import annotations
