@@ -27,6 +27,11 @@ export PYDEVD_DISABLE_FILE_VALIDATION := 1
 export OPENBLAS_NUM_THREADS := 1
 export OMP_NUM_THREADS := 1
 export MKL_NUM_THREADS := 1
+# One floating-point path on every x86-64 machine: numpy's AVX-512 loops (exp, sin, log, ...)
+# round some results differently in the last bit from its AVX2 loops, and the committed designs
+# (designs/) are the AVX2 loops' numbers; with these off, make design rebuilds them byte for byte
+# on an AVX-512 machine too (docs/suite/commands.md). numpy ignores a name it does not have.
+export NPY_DISABLE_CPU_FEATURES := X86_V4 AVX512_ICL AVX512_SPR
 
 STEMS := $(basename $(notdir $(wildcard $(ROOT)/notebooks/*.ipynb)))
 # Beyond the paper (the worked example, the automatic design, the controller benchmark): compared

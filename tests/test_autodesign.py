@@ -3,6 +3,7 @@ does not use, the constraint checker tells the paper's cases apart, the objectiv
 back, and bad input is refused."""
 
 import json
+import os
 from concurrent.futures import ThreadPoolExecutor
 
 import control as ct
@@ -27,6 +28,10 @@ W = hz_to_rad(np.geomspace(5.0, 8000.0, 4000))  # not the search's grids
 K_P_TABLE_V = paper_spec(7).tracking.k_p
 DESIGNS = find_root() / "designs"
 DESIGNS_QUICK = DESIGNS / "quick"
+#: The committed designs are numpy's AVX2 loops' numbers; the Makefile turns its AVX-512 loops off.
+AVX2_HINT = ("" if os.environ.get("NPY_DISABLE_CPU_FEATURES") else
+             " (NPY_DISABLE_CPU_FEATURES is not set: on an AVX-512 machine numpy's own loops round "
+             "some last bits differently from the committed files'; run the tests with make)")
 
 
 @pytest.fixture(scope="module")
@@ -167,7 +172,7 @@ def test_make_design_reproduces_the_committed_quick_files(made):
     assert sorted(p.name for p in paths) == sorted(committed)
     assert set(FILES) - committed <= {"case9.json"}  # written where a Case 9 was confirmed
     for p in paths:
-        assert p.read_bytes() == (DESIGNS_QUICK / p.name).read_bytes(), p.name
+        assert p.read_bytes() == (DESIGNS_QUICK / p.name).read_bytes(), f"{p.name}{AVX2_HINT}"
     record = json.loads((DESIGNS_QUICK / "search.json").read_text())
     assert (record["budget"], record["seed"], record["confirm"]) == ("quick", SEED, CONFIRM)
     makefile = (find_root() / "Makefile").read_text()

@@ -26,6 +26,7 @@ from resetlab.paper.pareto import (
 )
 from resetlab.paper.results import find_root
 from resetlab.units import hz_to_rad
+from test_autodesign import AVX2_HINT
 
 DESIGNS = find_root() / "designs"
 FOLDERS = {"full": DESIGNS, "quick": DESIGNS / "quick"}
@@ -225,7 +226,7 @@ def test_pick_case9_picks_the_committed_case9_from_the_committed_front():
     if pick["index"] is None:
         assert c9.point is None
         return
-    assert c9.point.to_dict() == pick["design"]
+    assert c9.point.to_dict() == pick["design"], AVX2_HINT
     assert c9.simulation.pm_deg == pick["measured"]["pm_deg"]
     assert c9.simulation.gm_db == pick["measured"]["gm_db"]
     assert c9.controller() == d.case9
