@@ -422,7 +422,7 @@ def test_every_page_loads_without_a_console_error(site, browser):
     _severe(browser)  # what an earlier test left
     problems = []
     for page in dict.fromkeys(chosen):
-        browser.get(page.as_uri())
+        test_report.open_page(browser, page.as_uri())
         name = page.relative_to(site.out).as_posix()
         problems += [f"{name}: console error: {m}" for m in _severe(browser)]
         problems += [f"{name}: image not loaded: {s}" for s in _broken_images(browser)]
@@ -433,7 +433,7 @@ def test_the_search_page_works_offline(site, browser):
     from selenium.webdriver.support.ui import WebDriverWait
 
     _severe(browser)
-    browser.get((site.out / "search.html").as_uri() + "?q=ResetLoop")
+    test_report.open_page(browser, (site.out / "search.html").as_uri() + "?q=ResetLoop")
     links = WebDriverWait(browser, 30).until(lambda d: d.execute_script(
         "return Array.from(document.querySelectorAll('#search-results a'))"
         ".map(a => a.href)") or False)
@@ -450,7 +450,7 @@ def _figure_outputs(notebook: Path) -> int:
 
 def test_the_gallery_shows_every_notebook_with_its_figures(site, browser, quick_build):
     _severe(browser)
-    browser.get((site.out / "gallery" / "index.html").as_uri())
+    test_report.open_page(browser, (site.out / "gallery" / "index.html").as_uri())
     linked = {urlsplit(h).path for h in browser.execute_script(
         "return Array.from(document.querySelectorAll('main a')).map(a => a.href)")}
     for stem in STEMS:
@@ -459,7 +459,8 @@ def test_the_gallery_shows_every_notebook_with_its_figures(site, browser, quick_
     assert report.is_file() and any(Path(unquote(p)) == report for p in linked), "no report"
     notebooks = quick_build(*STEMS) / "notebooks"
     for stem in STEMS:
-        browser.get((site.out / "gallery" / "_notebooks" / f"{stem}.html").as_uri())
+        test_report.open_page(browser,
+                              (site.out / "gallery" / "_notebooks" / f"{stem}.html").as_uri())
         shown = browser.execute_script(
             "return Array.from(document.querySelectorAll('main img'))"
             ".filter(i => i.complete && i.naturalWidth > 0).length")

@@ -157,6 +157,20 @@ def _screen(driver, width: int = 1280, height: int = 800, media: str = "screen")
 
 # -- what the browser checks ----------------------------------------------------------------------
 
+def open_page(driver, uri: str, timeout: float = 60.0) -> None:
+    """Load ``uri`` and wait until it is the browser's document and has loaded, its images
+    included: chromedriver's ``get`` can return while the new document is still being parsed
+    (seen on a busy machine: readyState ``loading`` with 4 of the report's 20 images in the
+    document), and a check run then would read half a page."""
+    from selenium.webdriver.support.ui import WebDriverWait
+
+    driver.get(uri)
+    WebDriverWait(driver, timeout).until(
+        lambda d: d.execute_script(
+            "return document.readyState === 'complete' && document.URL === arguments[0]", uri),
+        message=f"{uri} did not finish loading within {timeout} s")
+
+
 _LINKS_JS = """
 return Array.from(document.querySelectorAll('[href], [src]'))
   .map(e => e.getAttribute('href') ?? e.getAttribute('src'));
@@ -169,7 +183,7 @@ def page_problems(driver, site: Path, page: str = "index.html") -> list[str]:
     anchor that does not resolve to a file under ``site`` or an element of its page."""
     site = site.resolve()
     path = site / page
-    driver.get(path.as_uri())
+    open_page(driver, path.as_uri())
     problems = []
     broken = driver.execute_script(
         "return Array.from(document.images)"
@@ -284,7 +298,7 @@ def test_the_scorecard_section_reads_right(report, browser, build):
     design front loaded, the scorecard notebook's targets with their verdicts, and the
     rendered notebooks linked."""
     _screen(browser)
-    browser.get((report / "index.html").resolve().as_uri())
+    open_page(browser, (report / "index.html").resolve().as_uri())
     sections = browser.execute_script(
         "return Array.from(document.querySelectorAll('main > section[data-section]'))"
         ".map(e => e.dataset.section)")
@@ -376,7 +390,7 @@ def test_each_executed_notebook_page_works_offline(report, browser):
 def test_report_prints_on_a4_with_tables_and_figures_whole(report, browser):
     _screen(browser, PRINT_WIDTH, PRINT_HEIGHT, media="print")
     try:
-        browser.get((report / "index.html").resolve().as_uri())
+        open_page(browser, (report / "index.html").resolve().as_uri())
         over = browser.execute_script(f"""
 const out = [];
 if (document.documentElement.scrollWidth > {PRINT_WIDTH})
