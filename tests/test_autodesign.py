@@ -4,6 +4,7 @@ back, and bad input is refused."""
 
 import json
 import os
+import warnings
 from concurrent.futures import ThreadPoolExecutor
 
 import control as ct
@@ -15,9 +16,15 @@ from resetlab.loop import DualLoop
 from resetlab.lti import shaping_filter
 from resetlab.paper import load_stage, paper_case
 from resetlab.paper.autodesign import design_case8, evaluate_design
-from resetlab.paper.cases import F_FIRST_RESONANCE_HZ, NRC_GAMMA, NRC_N, paper_spec
+from resetlab.paper.cases import F_FIRST_RESONANCE_HZ, NRC_GAMMA, NRC_N, SAMPLE_TIME, paper_spec
 from resetlab.paper.constraints import N_HARMONICS, check_constraints, confirm_by_simulation
-from resetlab.paper.design_space import SEARCH_SPACE, build_loop, case7_parameters
+from resetlab.paper.design_space import (
+    SEARCH_SPACE,
+    build_loop,
+    case7_parameters,
+    check_parameters,
+    design_loop,
+)
 from resetlab.paper.designs import CONFIRM, FILES, SEED, load_designs, write_designs
 from resetlab.paper.designs import main as designs_main
 from resetlab.paper.results import find_root
@@ -194,6 +201,28 @@ def test_the_committed_files_load_to_the_searched_loops(stage):
             for n in (1, 3):
                 assert np.array_equal(a.open_loop(w, n), b.open_loop(w, n))
             assert np.array_equal(a.sensitivity(w, 1), b.sensitivity(w, 1))
+
+
+#: A point of the search's box whose shaping filter has a zero above the Nyquist frequency
+#: (about 21 kHz; the sampled loop is feasible).
+ABOVE_NYQUIST = {"phase_lead_deg": 23.4886, "f_c_hz": 478.0582, "f_l_ratio": 0.3026,
+                 "gamma": 0.3453, "f_L_hz": 304.6144, "f_H_ratio": 2.4753, "lam": 0.1042,
+                 "Q": 0.9643, "f_N1_hz": 991.7521, "Q_11": 1.2316, "Q_12": 0.581}
+
+
+def test_the_search_evaluates_a_block_above_nyquist_without_a_warning(stage):
+    """The search's objective simulates such a point sampled and says nothing (a search would
+    print a warning per point); discretising the point's loop by itself still warns."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        e = evaluate_design(ABOVE_NYQUIST, stage)
+    assert e.feasible and e.simulated_resets_max == 2.0
+    assert not [w for w in caught if issubclass(w.category, rl.SamplingWarning)]
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        rl.discretise(design_loop(stage, check_parameters(ABOVE_NYQUIST), e.k_p), SAMPLE_TIME)
+    said = [str(w.message) for w in caught if issubclass(w.category, rl.SamplingWarning)]
+    assert any(m.startswith("shaping has a zero at 21") for m in said), said
 
 
 def test_case7_constrained_refuses_bad_arguments():

@@ -3,6 +3,7 @@ committed fronts are non-dominated and rebuild their points, Case 9 holds its bo
 file is its loop, and bad input is refused."""
 
 import json
+import warnings
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -26,7 +27,8 @@ from resetlab.paper.pareto import (
 )
 from resetlab.paper.results import find_root
 from resetlab.units import hz_to_rad
-from test_autodesign import AVX2_HINT
+from resetlab.warnings import SamplingWarning
+from test_autodesign import ABOVE_NYQUIST, AVX2_HINT
 
 DESIGNS = find_root() / "designs"
 FOLDERS = {"full": DESIGNS, "quick": DESIGNS / "quick"}
@@ -230,3 +232,19 @@ def test_pick_case9_picks_the_committed_case9_from_the_committed_front():
     assert c9.simulation.pm_deg == pick["measured"]["pm_deg"]
     assert c9.simulation.gm_db == pick["measured"]["gm_db"]
     assert c9.controller() == d.case9
+
+
+def test_the_front_search_evaluates_a_block_above_nyquist_without_a_warning():
+    """A point whose shaping filter has a zero above the Nyquist frequency goes through the
+    front's objective (tracking run and plant grid included) without a SamplingWarning, as in
+    the Case 8 search."""
+    from resetlab.paper.cases import paper_spec
+    from resetlab.paper.pareto import BUDGETS, _coordinates, _FrontObjective, paper_tracking
+
+    objective = _FrontObjective(load_stage(), BUDGETS["quick"], paper_tracking())
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        p = ABOVE_NYQUIST | {"f_i_hz": paper_spec(7).tracking.f_i_hz}  # Case 7's corner
+        _, violation, point = objective(_coordinates(p, 0.9))
+    assert violation == 0.0 and isinstance(point, FrontPoint)
+    assert not [w for w in caught if issubclass(w.category, SamplingWarning)]

@@ -63,6 +63,7 @@ from __future__ import annotations
 
 import functools
 import math
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
@@ -75,6 +76,7 @@ from ..loop import ResetLoop, UnstableLoopError
 from ..margins import loop_margins, max_gain_with_s_peak
 from ..sim import SimulationDivergedError, discretise
 from ..units import hz_to_rad, rad_to_hz
+from ..warnings import SamplingWarning
 from .autodesign import PENALTIES, evaluate_design, measured_gain
 from .cases import SAMPLE_TIME, paper_case, paper_spec
 from .constraints import (
@@ -486,7 +488,9 @@ class _FrontObjective:
     def __call__(self, x: NDArray) -> tuple[tuple[float, ...], float, object]:
         p, ratio = self.parameters(np.asarray(x, dtype=float))
         worst = _WORST
-        with np.errstate(all="ignore"):
+        # quiet on blocks above Nyquist, as the Case 8 search (resetlab.paper.autodesign)
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", SamplingWarning)
             try:
                 k, reason = self._gain(p, ratio)
                 if reason:
