@@ -52,9 +52,20 @@ def _args(out: Path, params: tuple[str, ...]) -> list[str]:
 
 
 def _runner(out: Path, env: dict, *params: str) -> subprocess.Popen:
-    """The runner in a session of its own (so that SIGINT reaches its whole group)."""
-    return subprocess.Popen(_args(out, params), cwd=ROOT, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True, env=env)
+    """The runner in a session of its own (so that SIGINT reaches its whole group), SIGINT at
+    its default there: where these tests run with SIGINT ignored (a script's background job,
+    ``make test &``), the runner would inherit that and never see the interrupt, whereas a
+    Python handler in this process is reset to the default when the runner starts."""
+    ignored = signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+    if ignored:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        return subprocess.Popen(_args(out, params), cwd=ROOT, stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True, start_new_session=True,
+                                env=env)
+    finally:
+        if ignored:
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _run(out: Path, env: dict, *params: str) -> subprocess.CompletedProcess:
@@ -109,9 +120,10 @@ def test_ctrl_c_leaves_no_stamp_and_the_next_run_completes(tmp_path, probe, clea
         deadline = time.time() + 120
         while not _holding(partial) and time.time() < deadline and proc.poll() is None:
             time.sleep(0.05)
+        assert _holding(partial), f"the kernel never reached the cell that holds ({proc.poll()=})"
     os.killpg(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=120)
-    if proc.returncode == 0:
+    if proc.returncode == 0 and when == "while starting":
         pytest.skip("the run finished before the interrupt arrived")
     assert proc.returncode != 0
     if when != "while starting":
