@@ -319,6 +319,45 @@ def test_warns_exactly_when_the_lowpass_is_at_or_above_nyquist(ratio):
     assert len(sampling) == (1 if ratio > 1.0 else 0)
 
 
+def test_sampling_unchecked_is_per_thread_and_leaves_the_filters_alone():
+    """Inside ``sampling_unchecked`` this thread's discretisations do not warn, another
+    thread's still do (it waits inside the block while the other discretises), nested blocks
+    keep it off until the outer one ends, and the process's warning filters are unchanged."""
+    loop = _toy(c_pos=rl.pi_controller(1.0, 60.0) * rl.lowpass(2 * NYQUIST))
+    filters = list(warnings.filters)
+    inside, done = threading.Event(), threading.Event()
+    other: list = []
+
+    def unchecked():
+        with rl.sim.sampling_unchecked():
+            with rl.sim.sampling_unchecked():
+                pass
+            rl.discretise(loop, DT)  # still unchecked after the inner block
+            inside.set()
+            done.wait(60)
+
+    def checked():
+        inside.wait(60)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            rl.discretise(loop, DT)
+        other.extend(w.category for w in caught)
+        done.set()
+
+    with warnings.catch_warnings(record=True) as mine:
+        warnings.simplefilter("always")
+        threads = [threading.Thread(target=unchecked), threading.Thread(target=checked)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join(120)
+    assert other == [SamplingWarning]
+    assert not [w for w in mine if issubclass(w.category, SamplingWarning)]
+    assert warnings.filters == filters
+    with pytest.warns(SamplingWarning, match="c_pos has a pole at 10000 Hz"):
+        rl.discretise(loop, DT)  # checked again after the block
+
+
 # -- the sweep's serial path needs no pickling ---------------------------------------------
 def test_a_serial_sweep_takes_items_that_cannot_be_pickled():
     assert sweep(lambda x: x is _LOCK, [1, _LOCK], workers=1) == [False, True]

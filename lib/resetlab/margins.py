@@ -128,10 +128,21 @@ def first_crossing(f: Callable[[NDArray], NDArray], grid: NDArray, level: float 
     return None if k.size == 0 else _refine(f, g, int(k[0]), level)
 
 
+#: Brent's tolerances on a bracket ``[w[k-1], w[k]]`` of the grid: ``xtol`` relative to
+#: ``w[k]``, and ``rtol``. One pair for every refinement, so that the side-by-side route of
+#: :func:`loop_margins` finds the roots :func:`crossover` and :func:`first_crossing` find.
+_XTOL_REL, _RTOL = 1e-12, 1e-14
+
+
 def _refine(f: Callable, w: NDArray, k: int, level: float) -> float:
     """Root of ``f - level`` in ``[w[k-1], w[k]]`` by Brent's method."""
     return float(brentq(lambda x: float(f(np.array([x]))[0] - level), w[k - 1], w[k],
-                        xtol=1e-12 * w[k], rtol=1e-14))
+                        xtol=_XTOL_REL * w[k], rtol=_RTOL))
+
+
+def _no_crossover(w: NDArray) -> ValueError:
+    return ValueError(f"|L| does not cross 0 dB on omega in [{w[0]:.4g}, {w[-1]:.4g}] "
+                      "rad/s; widen the grid")
 
 
 def _interp(x: NDArray, v: NDArray, k: int, level: float) -> float:
@@ -214,8 +225,7 @@ def crossover(omega: ArrayLike, L: ArrayLike | Response) -> float:
     exact = (lambda v: np.log(np.abs(L(v)))) if callable(L) else None  # noqa: E731
     wb = _first_level(w, np.log(np.abs(lv)), 0.0, exact)
     if wb is None:
-        raise ValueError(f"|L| does not cross 0 dB on omega in [{w[0]:.4g}, {w[-1]:.4g}] "
-                         "rad/s; widen the grid")
+        raise _no_crossover(w)
     return wb
 
 
@@ -298,8 +308,7 @@ def _refined_crossings(w: NDArray, L: Response, lv: NDArray, phase_ks: list[int]
     """
     k0 = sign_changes(np.log(np.abs(lv)))
     if k0.size == 0:
-        raise ValueError(f"|L| does not cross 0 dB on omega in [{w[0]:.4g}, {w[-1]:.4g}] "
-                         "rad/s; widen the grid")
+        raise _no_crossover(w)
     ks = [int(k0[0]), *phase_ks]  # bracket 0: log|L| = 0; the others: Im L = 0
     seen: dict[tuple[int, float], complex] = {}  # L at each bracket's points: a root is one
 
@@ -309,7 +318,7 @@ def _refined_crossings(w: NDArray, L: Response, lv: NDArray, phase_ks: list[int]
         return np.where(which == 0, np.log(np.abs(lw)), np.sin(np.angle(lw)))
 
     roots = brentq_many(f, [w[k - 1] for k in ks], [w[k] for k in ks],
-                        [1e-12 * w[k] for k in ks], rtol=1e-14)
+                        [_XTOL_REL * w[k] for k in ks], rtol=_RTOL)
     at_roots = [complex(seen[i, r]) for i, r in enumerate(roots)]
     pm = float(np.angle(-at_roots[0]))
     return roots[0], pm, [(r, 1.0 / abs(lr)) for r, lr in zip(roots[1:], at_roots[1:],

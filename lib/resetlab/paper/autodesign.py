@@ -48,9 +48,10 @@ reset four to six times per period in simulation. So each point that passes the 
 is simulated too (the sampled 30 us loop of :mod:`resetlab.sim` at :data:`BUDGETS`'
 ``n_simulated`` log-spaced frequencies over 20-300 Hz), and its resets counted. A point with a
 block above the Nyquist frequency is simulated as it would run sampled, distorted as Tustin
-distorts it, without a :class:`~resetlab.warnings.SamplingWarning`: the count is of the
-sampled loop, which is what the warning is about, and a search would print one for each such
-point it meets (:func:`resetlab.discretise` of the design's loop still warns).
+distorts it, without a :class:`~resetlab.warnings.SamplingWarning`
+(:func:`resetlab.sim.sampling_unchecked`): the count is of the sampled loop, which is what the
+warning is about, and a search would print one for each such point it meets
+(:func:`resetlab.discretise` of the design's loop still warns).
 
 **Afterwards** the best distinct feasible points of the whole history (Chebyshev
 distance at least :data:`DISTINCT` in the normalised box) are refined (the gain
@@ -73,7 +74,6 @@ from __future__ import annotations
 import math
 import numbers
 import time
-import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
@@ -85,9 +85,8 @@ from .._validate import count, describe, positive_scalar
 from ..experiment import measure_resets
 from ..loop import DualLoop, ResetLoop, UnstableLoopError
 from ..margins import LoopMargins, crossover, max_gain_with_s_peak
-from ..sim import SimulationDivergedError
+from ..sim import SimulationDivergedError, sampling_unchecked
 from ..units import hz_to_rad, mag_to_db, rad_to_deg, rad_to_hz
-from ..warnings import SamplingWarning
 from .cases import SAMPLE_TIME, paper_spec
 from .constraints import (
     F_MARGINS_HZ,
@@ -489,8 +488,7 @@ class _Objective:
         return self.evaluate_parameters(self.parameters(x))
 
     def evaluate_parameters(self, p: dict[str, float], k_p: float | None = None) -> Evaluation:
-        with np.errstate(all="ignore"), warnings.catch_warnings():
-            warnings.simplefilter("ignore", SamplingWarning)  # the module docstring says why
+        with np.errstate(all="ignore"), sampling_unchecked():  # the module docstring says why
             try:
                 return self._evaluate(p, k_p)
             except Infeasible as exc:

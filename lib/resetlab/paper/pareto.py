@@ -63,7 +63,6 @@ from __future__ import annotations
 
 import functools
 import math
-import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
@@ -74,9 +73,8 @@ from .._extras import require
 from .._validate import count, describe
 from ..loop import ResetLoop, UnstableLoopError
 from ..margins import loop_margins, max_gain_with_s_peak
-from ..sim import SimulationDivergedError, discretise
+from ..sim import SimulationDivergedError, discretise, sampling_unchecked
 from ..units import hz_to_rad, rad_to_hz
-from ..warnings import SamplingWarning
 from .autodesign import PENALTIES, evaluate_design, measured_gain
 from .cases import SAMPLE_TIME, paper_case, paper_spec
 from .constraints import (
@@ -489,8 +487,7 @@ class _FrontObjective:
         p, ratio = self.parameters(np.asarray(x, dtype=float))
         worst = _WORST
         # quiet on blocks above Nyquist, as the Case 8 search (resetlab.paper.autodesign)
-        with np.errstate(all="ignore"), warnings.catch_warnings():
-            warnings.simplefilter("ignore", SamplingWarning)
+        with np.errstate(all="ignore"), sampling_unchecked():
             try:
                 k, reason = self._gain(p, ratio)
                 if reason:

@@ -120,10 +120,11 @@ toolbox's free-mass loop with and without its nonlinearity-shaping filters).
 
 from __future__ import annotations
 
+import contextlib
 import threading
 import warnings
 from collections import OrderedDict
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import KW_ONLY, dataclass, field
 
 import control as ct
@@ -138,7 +139,8 @@ from ..reset import ResetElement
 from ..warnings import SamplingWarning
 
 __all__ = ["STATE_DELAY_LIMIT", "ClosedLoopMatrices", "DiscretePlant", "DiscreteLoop",
-           "discretise", "discretise_reset_element", "shared_discretisation"]
+           "discretise", "discretise_reset_element", "sampling_unchecked",
+           "shared_discretisation"]
 
 
 # -- discrete blocks ----------------------------------------------------------------------
@@ -653,10 +655,59 @@ def _poles_zeros(sys: ct.LTI) -> tuple[NDArray[np.complex128], NDArray[np.comple
     return np.linalg.eigvals(ss.A), zeros[np.isfinite(zeros)]
 
 
+#: Per thread, how many :func:`sampling_unchecked` blocks are open around the current code.
+_UNCHECKED = threading.local()
+
+
+@contextlib.contextmanager
+def sampling_unchecked() -> Iterator[None]:
+    """Discretise without the Nyquist check, in this thread only.
+
+    Inside the block no discretisation of this thread warns
+    (:class:`~resetlab.warnings.SamplingWarning`) or computes the blocks' poles and zeros for
+    the check. For a search or a sweep over many candidate loops that measures their sampled
+    behaviour: the warning says that the sampled loop is distorted, and the sampled loop is
+    what such a study simulates, so one warning per candidate says nothing it needs. The
+    switch is per thread, unlike ``warnings.catch_warnings``, which changes the process's
+    filters and, entered by several threads of a sweep at once, can leave them changed.
+
+    Yields
+    ------
+    None
+
+    Examples
+    --------
+    A lead filter with its pole above the Nyquist frequency of 10 kHz sampling (5 kHz):
+
+    >>> import warnings
+    >>> import control as ct
+    >>> import resetlab as rl
+    >>> from resetlab.sim import sampling_unchecked
+    >>> G = ct.tf([1e6], [1, 200, 1e6])
+    >>> loop = rl.ResetLoop(G, None, c_pos=ct.tf([1 / 3000.0, 1.0], [1 / 40000.0, 1.0]))
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     _ = rl.discretise(loop, 1e-4)
+    ...     with sampling_unchecked():
+    ...         _ = rl.discretise(loop, 1e-4)
+    >>> [str(w.message).split(" (")[0] for w in caught]
+    ['c_pos has a pole at 6366.2 Hz']
+    """
+    depth = getattr(_UNCHECKED, "depth", 0)
+    _UNCHECKED.depth = depth + 1
+    try:
+        yield
+    finally:
+        _UNCHECKED.depth = depth
+
+
 def _check_sampling(name: str, sys: ct.LTI | None, dt: float, stacklevel: int) -> None:
     """:class:`~resetlab.warnings.SamplingWarning` if the continuous block ``sys``, about to be
     discretised with Tustin, has a pole or a zero (a notch's frequency is its zeros') at or
-    above the Nyquist frequency ``pi/dt``, naming the highest."""
+    above the Nyquist frequency ``pi/dt``, naming the highest; nothing inside
+    :func:`sampling_unchecked`."""
+    if getattr(_UNCHECKED, "depth", 0):
+        return
     if sys is None or isinstance(sys, ct.FrequencyResponseData):
         return  # no model: refused where it would be sampled
     poles, zeros = _poles_zeros(sys)
