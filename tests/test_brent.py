@@ -90,10 +90,11 @@ def test_a_function_of_the_wrong_shape_is_refused():
 
 
 def _scalar_margins(w, L):
-    """omega_b, PM and (omega_pc, GM) refined one bracket at a time by scipy's brentq."""
+    """omega_b, PM and (omega_pc, GM) refined one bracket at a time by scipy's brentq, with
+    the margins' tolerances."""
     def refine(f, k):
         return float(brentq(lambda x: float(f(np.array([x]))[0]), w[k - 1], w[k],
-                            xtol=1e-12 * w[k], rtol=1e-14))
+                            xtol=margins._XTOL_REL * w[k], rtol=margins._RTOL))
 
     lv = L(w)
     wb = refine(lambda v: np.log(np.abs(L(v))), int(margins.sign_changes(np.log(np.abs(lv)))[0]))
