@@ -55,7 +55,9 @@ LIB := $(filter-out $(wildcard $(ROOT)/lib/resetlab/paper/report*.py) %/paper/co
 DESIGNS := $(ROOT)/designs
 DESIGN_FILES := $(foreach f,case8.json case7_constrained.json search.json front.json case9.json,\
   $(DESIGNS)/$(f))
-# The tests on every core (pytest-xdist). The fast inner loop leaves out what runs notebooks,
+# The tests on every core (pytest-xdist), a test file to a worker (--dist loadfile): a module's
+# fixtures (the documentation site's build, the quick design search, the Dask cluster) are made
+# once per session, not once on each worker its tests would be spread over. The fast inner loop leaves out what runs notebooks,
 # a browser or a cluster, and every test of a tenth of a second or more; it runs in
 # one process (two workers would each pay the imports and first calls it is made of), without
 # pytest's log capture (no test reads a captured log, and its handler wraps every phase of
@@ -124,7 +126,7 @@ lab: $(STAMP)
 	$(PY) -m jupyter lab $(if $(filter 0,$(shell id -u)),--allow-root) $(ROOT)/notebooks
 
 test: $(STAMP)
-	cd $(ROOT) && $(PY) -m pytest -n $(TEST_WORKERS)
+	cd $(ROOT) && $(PY) -m pytest -n $(TEST_WORKERS) --dist loadfile
 
 test-fast: $(STAMP)
 	cd $(ROOT) && $(PY) -m pytest -m '$(FAST)' -q -p no:logging
