@@ -116,7 +116,7 @@ report: $(EXECUTED) | $(STAMP)
 # the last make all and its report (build/notebooks/, build/report/; it says "run make all
 # first" when they are missing), shown as they ran.
 docs: $(STAMP)
-	$(PY) -m sphinx -W --keep-going -n -b html $(ROOT)/docs $(BUILD)/docs
+	$(PY) -m sphinx -W --keep-going -n -j auto -b html $(ROOT)/docs $(BUILD)/docs
 
 # The notebooks in JupyterLab (the lab extra), on the kernel make all uses: python3 of .venv/
 # (its kernelspec is the venv's own, which JupyterLab run from the venv prefers). As root (a

@@ -1,7 +1,8 @@
 """Sphinx configuration of resetlab's documentation site (``make docs``).
 
 Built strictly: ``make docs`` runs ``sphinx -W --keep-going -n`` (every warning an error,
-every unresolved reference a warning), offline (no intersphinx: nothing is fetched at build
+every unresolved reference a warning), on every core (``-j auto``: the same pages as one
+process writes; every local extension declares itself safe for it), offline (no intersphinx: nothing is fetched at build
 time, and the pages load nothing from the network, formulas included: they are MathML).
 
 Before Sphinx reads its sources this file writes what the site is built from (each part a

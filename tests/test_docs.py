@@ -1,7 +1,7 @@
 """The documentation site (``make docs``): built strictly once, then read as a reader would.
 
-The site is built once per module, as ``make docs`` builds it (``sphinx -W --keep-going -n``,
-in a subprocess), from a copy of ``docs/`` into a temporary folder, its gallery from the
+The site is built once per module, as ``make docs`` builds it (``sphinx -W --keep-going -n
+-j auto``, in a subprocess), from a copy of ``docs/`` into a temporary folder, its gallery from the
 session's quick runs of every notebook (the shared quick build of ``tests/conftest.py``) and the
 reproduction report built from them. Then:
 
@@ -154,8 +154,8 @@ def _copy_sources(dst: Path) -> Path:
 
 
 def _sphinx(src: Path, out: Path, env: dict[str, str]) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "sphinx", "-W", "--keep-going", "-n", "-b",
-                           "html", str(src), str(out)], env={**os.environ, **env},
+    return subprocess.run([sys.executable, "-m", "sphinx", "-W", "--keep-going", "-n", "-j",
+                           "auto", "-b", "html", str(src), str(out)], env={**os.environ, **env},
                           capture_output=True, text=True, timeout=1800)
 
 
@@ -219,7 +219,7 @@ def test_make_docs_is_the_strict_build():
     recipe = re.search(r"^docs: (.*)\n\t(.*)$", text, re.M)
     assert recipe, "no docs target"
     assert "$(STAMP)" in recipe.group(1)
-    assert recipe.group(2) == ("$(PY) -m sphinx -W --keep-going -n -b html "
+    assert recipe.group(2) == ("$(PY) -m sphinx -W --keep-going -n -j auto -b html "
                                "$(ROOT)/docs $(BUILD)/docs")
     assert re.search(r"^\.PHONY:.*\bdocs\b", text, re.M)
 
