@@ -57,11 +57,11 @@ DESIGN_FILES := $(foreach f,case8.json case7_constrained.json search.json front.
   $(DESIGNS)/$(f))
 # The tests on every core (pytest-xdist), a test file to a worker (--dist loadfile): a module's
 # fixtures (the documentation site's build, the quick design search, the Dask cluster) are made
-# once per session, not once on each worker its tests would be spread over. The fast inner loop leaves out what runs notebooks,
-# a browser or a cluster, and every test of a tenth of a second or more; it runs in
+# once, not once on each worker its tests would be spread over. The fast inner loop leaves out what
+# runs notebooks, a browser or a cluster, and every test of a tenth of a second or more; it runs in
 # one process (two workers would each pay the imports and first calls it is made of), without
-# pytest's log capture (no test reads a captured log, and its handler wraps every phase of
-# every test).
+# pytest's log capture (no test reads a captured log, and its handler wraps every phase of every
+# test).
 TEST_WORKERS ?= auto
 FAST := not notebook and not browser and not cluster and not slow
 

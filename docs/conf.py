@@ -2,8 +2,9 @@
 
 Built strictly: ``make docs`` runs ``sphinx -W --keep-going -n`` (every warning an error,
 every unresolved reference a warning), on every core (``-j auto``: the same pages as one
-process writes; every local extension declares itself safe for it), offline (no intersphinx: nothing is fetched at build
-time, and the pages load nothing from the network, formulas included: they are MathML).
+process writes; every local extension declares itself safe for it), offline (no intersphinx:
+nothing is fetched at build time, and the pages load nothing from the network, formulas
+included: they are MathML).
 
 Before Sphinx reads its sources this file writes what the site is built from (each part a
 build product, git-ignored in ``docs/.gitignore``):

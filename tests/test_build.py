@@ -112,20 +112,18 @@ def test_ctrl_c_leaves_no_stamp_and_the_next_run_completes(tmp_path, probe, clea
     (the kernel runs) it exits 130 with one line instead of a traceback."""
     out = tmp_path / "interrupted"
     partial = out / "notebooks" / ".probe.partial.ipynb"
+    # the kernel holds in its first cell until interrupted, so the run cannot end first
+    proc = _runner(out, probe, "-p", "hold_s", "60.0")
     if when == "while starting":
-        proc = _runner(out, probe)
         time.sleep(0.3)
-    else:  # the kernel holds in its first cell until interrupted
-        proc = _runner(out, probe, "-p", "hold_s", "60.0")
+    else:
         deadline = time.time() + 120
         while not _holding(partial) and time.time() < deadline and proc.poll() is None:
             time.sleep(0.05)
         assert _holding(partial), f"the kernel never reached the cell that holds ({proc.poll()=})"
     os.killpg(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=120)
-    if proc.returncode == 0 and when == "while starting":
-        pytest.skip("the run finished before the interrupt arrived")
-    assert proc.returncode != 0
+    assert proc.returncode != 0, "the run was not stopped by the interrupt"
     if when != "while starting":
         assert proc.returncode == 130, err
         assert len(err.strip().splitlines()) <= 2, err  # one line, not a traceback

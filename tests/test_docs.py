@@ -1,9 +1,9 @@
 """The documentation site (``make docs``): built strictly once, then read as a reader would.
 
-The site is built once per module, as ``make docs`` builds it (``sphinx -W --keep-going -n
--j auto``, in a subprocess), from a copy of ``docs/`` into a temporary folder, its gallery from the
-session's quick runs of every notebook (the shared quick build of ``tests/conftest.py``) and the
-reproduction report built from them. Then:
+The site is built once per module, as ``make docs`` builds it
+(``sphinx -W --keep-going -n -j auto``, in a subprocess), from a copy of ``docs/`` into a temporary
+folder, its gallery from the session's quick runs of every notebook (the shared quick build of
+``tests/conftest.py``) and the reproduction report built from them. Then:
 
 - the build emits no warning (every warning, every unresolved reference, is an error);
 - every public name of :mod:`resetlab` and :mod:`resetlab.paper` (walked here, independently of
@@ -115,6 +115,27 @@ def test_the_pages_hold_python_blocks_and_say_why_one_is_left_out():
     a, b = python_blocks(text)
     assert (a.code, a.setup.strip(), a.skip) == ("y = x\n", "x = 1", None)
     assert (b.code, b.setup, b.skip) == ("z = 1\n", "", "needs the stage")
+
+
+_ANY_FENCE = re.compile(r"^(```|:::|\$\$).*?^\1", re.S | re.M)
+
+
+def myst_comments(text: str) -> list[int]:
+    """The lines of a page's Markdown, outside fenced blocks, that MyST reads as comments (the
+    first character that is not a blank is ``%``): a paragraph wrapped so that a line starts
+    with a percent sign loses that line from the page, and the build says nothing."""
+    text = _ANY_FENCE.sub(lambda m: "\n" * m.group(0).count("\n"), text)
+    return [i for i, line in enumerate(text.splitlines(), 1) if line.lstrip().startswith("%")]
+
+
+def test_no_line_of_a_page_is_a_comment():
+    found = {f"{p.relative_to(DOCS).as_posix()}:{i}": p.read_text(encoding="utf-8")
+             .splitlines()[i - 1] for p in PAGES
+             for i in myst_comments(p.read_text(encoding="utf-8"))}
+    assert not found, found
+    # the check's own reading: a wrapped "96 %" is found, a percent sign in a block is not
+    assert myst_comments("busy: 96\n  % on average\n") == [2]
+    assert myst_comments("```python\n% not a comment\n```\n$$\n% nor this\n$$\n50 % here\n") == []
 
 
 @pytest.mark.slow
